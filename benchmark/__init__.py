@@ -1,0 +1,1 @@
+"""The `bench` command: play, measure and (later) reproduce the paper's experiments."""
