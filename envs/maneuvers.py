@@ -1,0 +1,284 @@
+"""The 7 basic manoeuvres of the paper's Fig. 4 as a control law (SPEC §3).
+
+An action names at most one control channel and drives it to its limit; the channels it does
+not name take their trim value, recomputed from the current state at every physics step:
+
+- ``n_x = sin(gamma)`` holds the speed (v' = 0),
+- ``n_z = cos(gamma) / cos(mu)`` holds the flight path (gamma' = 0),
+- ``p = 0`` holds the bank (SPEC's mu' = p),
+
+each clipped to the aircraft's limits (so a steep bank cannot hold the flight path with
+finite g, and the aircraft sinks). The dynamics roll about the velocity vector, where a
+zero roll rate holds the bank only in level flight; with the limit ``LIM_BANK_HOLD`` set (the
+default config) the roll channel adds the rate ``-g n_z sin(mu) tan(gamma) / v`` that keeps
+mu' equal to the commanded rate, the total held within the roll-rate limit, so that away from
+the vertical the manoeuvres fly SPEC §2's equations exactly.
+
+Limits come as the ``float64`` vector of :meth:`envs.aircraft.AircraftLimits.as_array`, so
+that the game core can call these kernels inside its 100 Hz loop without allocating.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from envs.aircraft import (
+    LIM_BANK_HOLD,
+    LIM_NX_MAX,
+    LIM_NX_MIN,
+    LIM_NZ_MAX,
+    LIM_NZ_MIN,
+    LIM_P_MAX,
+    LIM_V_MAX,
+    LIM_V_MIN,
+)
+from envs.dynamics import (
+    DT,
+    GAMMA,
+    MU,
+    PSI,
+    STATE_SIZE,
+    V_FLOOR,
+    G,
+    V,
+    _step_with_trig,
+    clamp_speed,
+    frame_step,
+)
+
+COS_GAMMA_FLOOR = 1e-12  # keeps tan(gamma) finite at the vertical; the roll limit bounds it
+COS_GAMMA_FLOOR_SQ = COS_GAMMA_FLOOR * COS_GAMMA_FLOOR
+
+STEADY = 0
+NZ_MAX = 1
+NZ_MIN = 2
+NX_MAX = 3
+NX_MIN = 4
+ROLL_RIGHT = 5
+ROLL_LEFT = 6
+N_MANEUVERS = 7
+MANEUVER_NAMES = (
+    "steady",  # 0: all channels trimmed
+    "nz_max",  # 1: pull to the maximum normal load factor
+    "nz_min",  # 2: push to the minimum normal load factor
+    "nx_max",  # 3: full axial acceleration
+    "nx_min",  # 4: full axial deceleration
+    "roll_right",  # 5: roll right at the maximum rate
+    "roll_left",  # 6: roll left at the maximum rate
+)
+
+
+@njit(cache=True, fastmath=False)
+def _clip(value: float, low: float, high: float) -> float:
+    """``value`` limited to ``[low, high]``."""
+    if value < low:
+        return low
+    if value > high:
+        return high
+    return value
+
+
+@njit(cache=True, fastmath=False)
+def trim_controls(state: np.ndarray, limits: np.ndarray) -> tuple[float, float]:
+    """``(n_x, n_z)`` that hold speed and flight path at ``state``, clipped to ``limits``."""
+    sg = math.sin(state[GAMMA])
+    cg = math.cos(state[GAMMA])
+    cm = math.cos(state[MU])
+    nx = _clip(sg, limits[LIM_NX_MIN], limits[LIM_NX_MAX])
+    if cm == 0.0:  # knife edge: no finite g holds the flight path
+        nz = limits[LIM_NZ_MAX] if cg >= 0.0 else limits[LIM_NZ_MIN]
+    else:
+        nz = _clip(cg / cm, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
+    return nx, nz
+
+
+@njit(cache=True, fastmath=False)
+def bank_hold_rate(state: np.ndarray, nz: float, g: float) -> float:
+    """Roll rate about the velocity vector that holds the bank at ``state`` under ``nz``."""
+    cg = math.cos(state[GAMMA])
+    if abs(cg) < COS_GAMMA_FLOOR:
+        cg = COS_GAMMA_FLOOR
+    v = state[V] if state[V] > V_FLOOR else V_FLOOR
+    return -g * nz * math.sin(state[MU]) * math.sin(state[GAMMA]) / (cg * v)
+
+
+@njit(cache=True, fastmath=False)
+def maneuver_controls(
+    action: int, state: np.ndarray, limits: np.ndarray, g: float = G
+) -> tuple[float, float, float]:
+    """``(n_x, n_z, p)`` of manoeuvre ``action`` (0..6) at ``state``."""
+    nx, nz = trim_controls(state, limits)
+    p = 0.0
+    if action == STEADY:
+        pass
+    elif action == NZ_MAX:
+        nz = limits[LIM_NZ_MAX]
+    elif action == NZ_MIN:
+        nz = limits[LIM_NZ_MIN]
+    elif action == NX_MAX:
+        nx = limits[LIM_NX_MAX]
+    elif action == NX_MIN:
+        nx = limits[LIM_NX_MIN]
+    elif action == ROLL_RIGHT:
+        p = limits[LIM_P_MAX]
+    elif action == ROLL_LEFT:
+        p = -limits[LIM_P_MAX]
+    else:
+        raise ValueError("maneuver action must be in 0..6")
+    if limits[LIM_BANK_HOLD] != 0.0:
+        p = _clip(p + bank_hold_rate(state, nz, g), -limits[LIM_P_MAX], limits[LIM_P_MAX])
+    return nx, nz, p
+
+
+@njit(cache=True, inline="always")
+def _controls_with_trig(
+    action: int,
+    v: float,
+    sg: float,
+    cg: float,
+    cm: float,
+    sm: float,
+    limits: np.ndarray,
+    g: float,
+) -> tuple[float, float, float]:
+    """:func:`maneuver_controls` given sin/cos of gamma and mu (same operations)."""
+    nx = _clip(sg, limits[LIM_NX_MIN], limits[LIM_NX_MAX])
+    if cm == 0.0:
+        nz = limits[LIM_NZ_MAX] if cg >= 0.0 else limits[LIM_NZ_MIN]
+    else:
+        nz = _clip(cg / cm, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
+    p = 0.0
+    if action == STEADY:
+        pass
+    elif action == NZ_MAX:
+        nz = limits[LIM_NZ_MAX]
+    elif action == NZ_MIN:
+        nz = limits[LIM_NZ_MIN]
+    elif action == NX_MAX:
+        nx = limits[LIM_NX_MAX]
+    elif action == NX_MIN:
+        nx = limits[LIM_NX_MIN]
+    elif action == ROLL_RIGHT:
+        p = limits[LIM_P_MAX]
+    elif action == ROLL_LEFT:
+        p = -limits[LIM_P_MAX]
+    else:
+        raise ValueError("maneuver action must be in 0..6")
+    if limits[LIM_BANK_HOLD] != 0.0:
+        cg_hold = cg
+        if abs(cg_hold) < COS_GAMMA_FLOOR:
+            cg_hold = COS_GAMMA_FLOOR
+        v_hold = v if v > V_FLOOR else V_FLOOR
+        hold = -g * nz * sm * sg / (cg_hold * v_hold)
+        p = _clip(p + hold, -limits[LIM_P_MAX], limits[LIM_P_MAX])
+    return nx, nz, p
+
+
+@njit(cache=True, fastmath=False)
+def maneuver_euler_step(
+    state: np.ndarray, action: int, limits: np.ndarray, dt: float = DT, g: float = G
+) -> None:
+    """:func:`maneuver_controls` then :func:`envs.dynamics.euler_step_limited`, fused.
+
+    The sines and cosines of the state's angles are computed once and shared by the control
+    law and the step; the result is the unfused pair's, operation for operation.
+    """
+    gamma = state[GAMMA]
+    psi = state[PSI]
+    mu = state[MU]
+    cg = math.cos(gamma)
+    sg = math.sin(gamma)
+    cm = math.cos(mu)
+    sm = math.sin(mu)
+    nx, nz, p = _controls_with_trig(action, state[V], sg, cg, cm, sm, limits, g)
+    _step_with_trig(state, nx, nz, p, dt, g, cg, sg, math.cos(psi), math.sin(psi), cm, sm)
+    clamp_speed(state, limits[LIM_V_MIN], limits[LIM_V_MAX])
+
+
+@njit(cache=True, fastmath=False)
+def maneuver_step(
+    state: np.ndarray, action: int, limits: np.ndarray, dt: float = DT, g: float = G
+) -> None:
+    """One physics step of manoeuvre ``action``, in place, speed held within the limits."""
+    maneuver_euler_step(state, action, limits, dt, g)
+
+
+@njit(cache=True, inline="always")
+def frame_controls(
+    action: int, v: float, frame: np.ndarray, limits: np.ndarray, g: float = G
+) -> tuple[float, float, float]:
+    """:func:`maneuver_controls` read off a carried velocity frame (no trigonometry).
+
+    With ``C`` the frame (:func:`envs.dynamics.frame_from_angles`): sin(gamma) = -C20,
+    cos(gamma)^2 = C00^2 + C10^2, cos(gamma) cos(mu) = C22, cos(gamma) sin(mu) = C21, so the
+    trim n_z = cos(gamma) / cos(mu) = cos(gamma)^2 / C22 and the bank-hold rate
+    -g n_z sin(mu) tan(gamma) / v = -g n_z C21 sin(gamma) / (cos(gamma)^2 v). The same law
+    as :func:`maneuver_controls`, equal to it up to rounding.
+    """
+    sg = -frame[6]
+    cg_sq = frame[0] * frame[0] + frame[3] * frame[3]
+    c22 = frame[8]
+    nx = _clip(sg, limits[LIM_NX_MIN], limits[LIM_NX_MAX])
+    if cg_sq == 0.0:  # exactly vertical: cos(gamma) / cos(mu) = 0
+        nz = _clip(0.0, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
+    elif c22 == 0.0:  # knife edge: no finite g holds the flight path
+        nz = limits[LIM_NZ_MAX]
+    else:
+        nz = _clip(cg_sq / c22, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
+    p = 0.0
+    if action == STEADY:
+        pass
+    elif action == NZ_MAX:
+        nz = limits[LIM_NZ_MAX]
+    elif action == NZ_MIN:
+        nz = limits[LIM_NZ_MIN]
+    elif action == NX_MAX:
+        nx = limits[LIM_NX_MAX]
+    elif action == NX_MIN:
+        nx = limits[LIM_NX_MIN]
+    elif action == ROLL_RIGHT:
+        p = limits[LIM_P_MAX]
+    elif action == ROLL_LEFT:
+        p = -limits[LIM_P_MAX]
+    else:
+        raise ValueError("maneuver action must be in 0..6")
+    if limits[LIM_BANK_HOLD] != 0.0:
+        cg_hold = cg_sq if cg_sq > COS_GAMMA_FLOOR_SQ else COS_GAMMA_FLOOR_SQ
+        v_hold = v if v > V_FLOOR else V_FLOOR
+        hold = -g * nz * frame[7] * sg / (cg_hold * v_hold)
+        p = _clip(p + hold, -limits[LIM_P_MAX], limits[LIM_P_MAX])
+    return nx, nz, p
+
+
+@njit(cache=True, inline="always")
+def maneuver_frame_step(
+    state: np.ndarray, frame: np.ndarray, action: int, limits: np.ndarray, dt: float, g: float
+) -> None:
+    """One physics step of manoeuvre ``action`` on a carried velocity frame, in place.
+
+    Position and speed in ``state`` (speed held within the limits), attitude in ``frame``
+    (:func:`envs.dynamics.frame_step`); ``state``'s angles are not touched.
+    """
+    nx, nz, p = frame_controls(action, state[V], frame, limits, g)
+    frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
+
+
+@njit(cache=True, fastmath=False)
+def fly(
+    state: np.ndarray,
+    action: int,
+    steps: int,
+    dt: float,
+    limits: np.ndarray,
+    g: float = G,
+) -> np.ndarray:
+    """New state after flying manoeuvre ``action`` for ``steps`` physics steps (input untouched)."""
+    out = np.empty(STATE_SIZE)
+    for k in range(STATE_SIZE):
+        out[k] = state[k]
+    for _ in range(steps):
+        maneuver_step(out, action, limits, dt, g)
+    return out
