@@ -1,0 +1,499 @@
+"""The game rules as kernels: one decision of N rounds, and the reset of chosen rounds.
+
+Written once and run two ways (:func:`build_kernels`): compiled by numba (the default
+backend) or, for the ``"python"`` backend, as the same source executed by the interpreter
+with the plain-Python reference dynamics (:mod:`envs.dynamics_reference`) and plain twins of
+every helper kernel (:mod:`envs.pure_python`). Nothing here knows about reinforcement
+learning: it flies, senses, shoots and keeps score.
+
+One physics step of one round, in order:
+
+1. each side's manoeuvre control law gives ``(n_x, n_z, p)`` from its current state and
+   the action it holds; one Euler step with the speed held in the aircraft's range;
+2. the clock advances and the true states enter the latency ring buffer;
+3. sensors (:mod:`envs.sensors`): a frame that arrives reports the opponent as it was
+   ``latency`` ago, with noise when enabled;
+4. weapon zones on the true geometry, both sides at once: ``min_range <= d <= range`` and
+   ATA <= cone held for ``dwell`` steps scores a hit (1 health); the weapon is then cold for
+   ``cooldown`` steps before a new dwell may start;
+5. end conditions: a side at 0 health or below the hard deck loses; both on the same step is
+   a draw; range beyond the escape range is a draw ("disengaged").
+
+After the last physics step of the decision the time limit is checked (a draw by
+truncation) and red's reward computed (:mod:`envs.reward`). Rounds already over are left
+untouched.
+
+Array layouts (round axis first): ``state``/``sensed`` (N, 2, 7); ``clock`` (N, K_SIZE);
+``counters`` (N, C_SIZE) int64; ``done`` (N,) bool; ``rng`` (N,) uint64; ``history``
+(N, slots, 2, 7). Outputs: ``out_f`` (F_SIZE, N), ``out_i`` (I_SIZE, N), ``out_b`` (2, N).
+All parameters travel in one float64 vector (:func:`pack_params`, layout ``GP_*`` then the
+aircraft limits, reward and sensor blocks at ``OFF_*``).
+
+Numba's on-disk cache (``cache=True``) checks only the file of the function it compiled, so
+at import these kernels and the helper kernels they inline drop their cached machine code
+whenever any source they are built from changed (:mod:`envs.kernel_cache`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+
+from envs import (
+    aircraft,
+    dynamics,
+    dynamics_reference,
+    geometry,
+    maneuvers,
+    observation,
+    outcomes,
+    reward,
+    rng,
+    sensors,
+)
+from envs.aircraft import LIM_HARD_DECK, LIM_V_MAX, LIM_V_MIN, N_LIMITS, AircraftLimits
+from envs.dynamics import PSI, G, H, V, X, Y, euler_step_limited
+from envs.geometry import along_velocity, range_m, relative_geometry
+from envs.kernel_cache import refresh_stale_caches
+from envs.maneuvers import maneuver_controls
+from envs.observation import observe_batch
+from envs.outcomes import (
+    BLUE_WIN,
+    DRAW,
+    ONGOING,
+    REASON_BOTH_CRASHED,
+    REASON_CRASH,
+    REASON_DISENGAGED,
+    REASON_KILL,
+    REASON_MUTUAL_KILL,
+    REASON_ONGOING,
+    REASON_TIMEOUT,
+    RED_WIN,
+)
+from envs.pure_python import plain_functions
+from envs.reward import N_REWARD_PARAMS, red_reward, reward_params
+from envs.rng import next_in_range
+from envs.scenario import Scenario
+from envs.sensors import (
+    N_SENSOR_PARAMS,
+    SEN_LAG_STEPS,
+    first_interval,
+    read_frame,
+    sense,
+    sensor_params,
+)
+
+# Game parameters (head of the parameter vector).
+GP_DT = 0
+GP_STEPS = 1
+GP_MAX_TIME = 2
+GP_ESCAPE = 3
+GP_ZONE_RANGE = 4
+GP_ZONE_MIN_RANGE = 5
+GP_ZONE_CONE = 6
+GP_DWELL_STEPS = 7
+GP_COOLDOWN_STEPS = 8
+GP_GRAVITY = 9
+GP_RANDOMIZE = 10
+GP_RAND_POSITION = 11
+GP_RAND_ALTITUDE = 12
+GP_RAND_HEADING = 13
+GP_RAND_SPEED = 14
+GP_HEALTH = 15  # red, blue
+GP_INITIAL = 17  # 14 values: red state, blue state
+N_GAME_PARAMS = 31
+OFF_LIMITS = N_GAME_PARAMS
+OFF_REWARD = OFF_LIMITS + N_LIMITS
+OFF_SENSOR = OFF_REWARD + N_REWARD_PARAMS
+N_PARAMS = OFF_SENSOR + N_SENSOR_PARAMS
+
+# Per-round clock (float64).
+K_TIME = 0
+K_NEXT_FRAME = 1  # red, blue: time left to the next sensor frame
+K_LAST_HIT = 3  # red, blue: game time of the side's latest hit (-1 before any)
+K_SIZE = 5
+
+# Per-round counters (int64).
+C_HEALTH = 0  # red, blue
+C_DWELL = 2  # red, blue: consecutive physics steps with the opponent in the zone
+C_COOLDOWN = 4  # red, blue: physics steps left before the weapon is ready again
+C_STEP = 6  # physics steps since reset (indexes the latency ring buffer)
+C_OUTCOME = 7
+C_REASON = 8
+C_SIZE = 9
+
+# Outputs of one decision.
+F_REWARD = 0
+F_TERMS = 1  # six reward terms, envs.reward.REWARD_TERMS order
+F_RANGE = 7
+F_ATA = 8  # red, blue
+F_AA = 10  # red, blue
+F_SIZE = 12
+I_HITS = 0  # red, blue
+I_OUTCOME = 2
+I_REASON = 3
+I_SIZE = 4
+B_TERMINATED = 0
+B_TRUNCATED = 1
+B_SIZE = 2
+
+TIME_TOLERANCE_S = 1e-9
+
+
+def pack_params(scenario: Scenario, limits: AircraftLimits) -> np.ndarray:
+    """Every number the kernels need, in one float64 vector."""
+    timing = scenario.timing
+    zone = scenario.weapon_zone.zone
+    dt = timing.physics_dt_s
+    params = np.zeros(N_PARAMS)
+    params[GP_DT] = dt
+    params[GP_STEPS] = timing.physics_steps_per_decision
+    params[GP_MAX_TIME] = timing.max_time_s
+    params[GP_ESCAPE] = scenario.escape_range_m
+    params[GP_ZONE_RANGE] = zone.range_m
+    params[GP_ZONE_MIN_RANGE] = zone.min_range_m
+    params[GP_ZONE_CONE] = math.radians(zone.cone_deg)
+    params[GP_DWELL_STEPS] = max(1, int(round(zone.dwell_s / dt)))
+    params[GP_COOLDOWN_STEPS] = int(round(zone.cooldown_s / dt))
+    params[GP_GRAVITY] = G
+    shake = scenario.randomize
+    params[GP_RANDOMIZE] = 1.0 if shake.enabled else 0.0
+    params[GP_RAND_POSITION] = shake.position_m
+    params[GP_RAND_ALTITUDE] = shake.altitude_m
+    params[GP_RAND_HEADING] = math.radians(shake.heading_deg)
+    params[GP_RAND_SPEED] = shake.speed_mps
+    params[GP_HEALTH : GP_HEALTH + 2] = scenario.initial_health()
+    params[GP_INITIAL : GP_INITIAL + 14] = scenario.initial_states().ravel()
+    params[OFF_LIMITS : OFF_LIMITS + N_LIMITS] = limits.as_array()
+    params[OFF_REWARD : OFF_REWARD + N_REWARD_PARAMS] = reward_params(
+        scenario.reward, timing.decision_period_s
+    )
+    params[OFF_SENSOR : OFF_SENSOR + N_SENSOR_PARAMS] = sensor_params(scenario.sensors, dt)
+    return params
+
+
+@numba.njit(cache=True, inline="always")
+def update_weapon(
+    counters: np.ndarray,
+    clock: np.ndarray,
+    side: int,
+    in_zone: bool,
+    dwell_steps: int,
+    cooldown_steps: int,
+) -> int:
+    """Advance ``side``'s weapon by one physics step; 1 when it scores a hit, else 0."""
+    if counters[C_COOLDOWN + side] > 0:
+        counters[C_COOLDOWN + side] -= 1
+        counters[C_DWELL + side] = 0
+        return 0
+    if not in_zone:
+        counters[C_DWELL + side] = 0
+        return 0
+    counters[C_DWELL + side] += 1
+    if counters[C_DWELL + side] < dwell_steps:
+        return 0
+    counters[C_DWELL + side] = 0
+    counters[C_COOLDOWN + side] = cooldown_steps
+    target = C_HEALTH + 1 - side
+    if counters[target] > 0:
+        counters[target] -= 1
+    clock[K_LAST_HIT + side] = clock[K_TIME]
+    return 1
+
+
+@numba.njit(cache=True, inline="always")
+def judge(
+    state: np.ndarray, counters: np.ndarray, squared_range: float, deck: float, escape: float
+) -> tuple[int, int]:
+    """``(outcome, reason)`` after a physics step: losses first, then separation."""
+    red_crashed = state[0, H] < deck
+    blue_crashed = state[1, H] < deck
+    red_killed = counters[C_HEALTH] <= 0
+    blue_killed = counters[C_HEALTH + 1] <= 0
+    red_lost = red_crashed or red_killed
+    blue_lost = blue_crashed or blue_killed
+    if red_lost and blue_lost:
+        if red_crashed and blue_crashed:
+            return DRAW, REASON_BOTH_CRASHED
+        return DRAW, REASON_MUTUAL_KILL
+    if red_lost:
+        return BLUE_WIN, REASON_KILL if red_killed else REASON_CRASH
+    if blue_lost:
+        return RED_WIN, REASON_KILL if blue_killed else REASON_CRASH
+    if squared_range > escape * escape:
+        return DRAW, REASON_DISENGAGED
+    return ONGOING, REASON_ONGOING
+
+
+@numba.njit(cache=True)
+def write_posture(state: np.ndarray, out_f: np.ndarray, n: int) -> tuple[float, float, float]:
+    """Range and both sides' ATA/AA (degrees) into the outputs; returns (d, ATA_r, AA_r)."""
+    distance, red_ata, red_aa, _ = relative_geometry(state[0], state[1])
+    _, blue_ata, blue_aa, _ = relative_geometry(state[1], state[0])
+    out_f[F_RANGE, n] = distance
+    out_f[F_ATA, n] = math.degrees(red_ata)
+    out_f[F_ATA + 1, n] = math.degrees(blue_ata)
+    out_f[F_AA, n] = math.degrees(red_aa)
+    out_f[F_AA + 1, n] = math.degrees(blue_aa)
+    return distance, red_ata, red_aa
+
+
+@numba.njit(cache=True)
+def advance_round(
+    params: np.ndarray,
+    n: int,
+    red_action: int,
+    blue_action: int,
+    state: np.ndarray,
+    sensed: np.ndarray,
+    clock: np.ndarray,
+    counters: np.ndarray,
+    rng_states: np.ndarray,
+    history: np.ndarray,
+    out_f: np.ndarray,
+    out_i: np.ndarray,
+) -> bool:
+    """Fly round ``n`` through one decision (``state`` etc. are its rows); True when it ends."""
+    limits = params[OFF_LIMITS : OFF_LIMITS + N_LIMITS]
+    sensor_p = params[OFF_SENSOR : OFF_SENSOR + N_SENSOR_PARAMS]
+    dt = params[GP_DT]
+    gravity = params[GP_GRAVITY]
+    v_min = limits[LIM_V_MIN]
+    v_max = limits[LIM_V_MAX]
+    zone_max_sq = params[GP_ZONE_RANGE] ** 2
+    zone_min_sq = params[GP_ZONE_MIN_RANGE] ** 2
+    cos_cone = math.cos(params[GP_ZONE_CONE])
+    dwell_steps = int(params[GP_DWELL_STEPS])
+    cooldown_steps = int(params[GP_COOLDOWN_STEPS])
+    deck = limits[LIM_HARD_DECK]
+    escape = params[GP_ESCAPE]
+    slots = history.shape[0]
+    lag = int(sensor_p[SEN_LAG_STEPS])
+    range_before = range_m(state[0], state[1])
+    red_speed_before = state[0, V]
+    outcome = ONGOING
+    reason = REASON_ONGOING
+    for _ in range(int(params[GP_STEPS])):
+        for side in range(2):
+            action = red_action if side == 0 else blue_action
+            nx, nz, p = maneuver_controls(action, state[side], limits)
+            euler_step_limited(state[side], nx, nz, p, dt, gravity, v_min, v_max)
+        step = counters[C_STEP] + 1
+        counters[C_STEP] = step
+        clock[K_TIME] = step * dt  # a product, not a running sum: no drift over 30000 steps
+        if slots > 1:
+            slot = history[step % slots]
+            for side in range(2):
+                for k in range(7):
+                    slot[side, k] = state[side, k]
+            delayed = history[(step - lag) % slots]
+        else:
+            delayed = state
+        sense(sensor_p, delayed, clock[K_NEXT_FRAME : K_NEXT_FRAME + 2], sensed, rng_states, n, dt)
+        dx = state[1, X] - state[0, X]
+        dy = state[1, Y] - state[0, Y]
+        dz = state[1, H] - state[0, H]
+        squared_range = dx * dx + dy * dy + dz * dz
+        red_in_zone = False
+        blue_in_zone = False
+        if zone_min_sq <= squared_range <= zone_max_sq:  # angles only when they can matter
+            threshold = cos_cone * math.sqrt(squared_range)  # ATA <= cone, as cosines
+            red_in_zone = along_velocity(state[0], dx, dy, dz) >= threshold
+            blue_in_zone = along_velocity(state[1], -dx, -dy, -dz) >= threshold
+        out_i[I_HITS, n] += update_weapon(
+            counters, clock, 0, red_in_zone, dwell_steps, cooldown_steps
+        )
+        out_i[I_HITS + 1, n] += update_weapon(
+            counters, clock, 1, blue_in_zone, dwell_steps, cooldown_steps
+        )
+        outcome, reason = judge(state, counters, squared_range, deck, escape)
+        if outcome != ONGOING:
+            break
+    if outcome == ONGOING and clock[K_TIME] >= params[GP_MAX_TIME] - TIME_TOLERANCE_S:
+        outcome = DRAW
+        reason = REASON_TIMEOUT
+    counters[C_OUTCOME] = outcome
+    counters[C_REASON] = reason
+    range_after, red_ata, red_aa = write_posture(state, out_f, n)
+    out_f[F_REWARD, n] = red_reward(
+        params[OFF_REWARD : OFF_REWARD + N_REWARD_PARAMS],
+        outcome,
+        range_before,
+        range_after,
+        red_speed_before,
+        red_ata,
+        red_aa,
+        state[0, V],
+        state[1, V],
+        counters[C_HEALTH],
+        counters[C_HEALTH + 1],
+        out_f[F_TERMS : F_TERMS + 6, n],
+    )
+    return outcome != ONGOING
+
+
+@numba.njit(cache=True)
+def decision_step(
+    params: np.ndarray,
+    red_action: np.ndarray,
+    blue_action: np.ndarray,
+    state: np.ndarray,
+    sensed: np.ndarray,
+    clock: np.ndarray,
+    counters: np.ndarray,
+    done: np.ndarray,
+    rng_states: np.ndarray,
+    history: np.ndarray,
+    out_f: np.ndarray,
+    out_i: np.ndarray,
+    out_b: np.ndarray,
+) -> None:
+    """One decision of every round still going; finished rounds repeat their final status."""
+    for n in range(state.shape[0]):
+        if not done[n] and not (0 <= red_action[n] <= 6 and 0 <= blue_action[n] <= 6):
+            raise ValueError("actions must be manoeuvres 0..6")
+    for n in range(state.shape[0]):
+        out_i[I_HITS, n] = 0
+        out_i[I_HITS + 1, n] = 0
+        out_b[B_TERMINATED, n] = False
+        out_b[B_TRUNCATED, n] = False
+        if done[n]:
+            write_posture(state[n], out_f, n)
+            out_f[F_REWARD, n] = 0.0
+            for k in range(6):
+                out_f[F_TERMS + k, n] = 0.0
+        else:
+            ended = advance_round(
+                params, n, red_action[n], blue_action[n], state[n], sensed[n], clock[n],
+                counters[n], rng_states, history[n], out_f, out_i,
+            )  # fmt: skip
+            if ended:
+                done[n] = True
+                timeout = counters[n, C_REASON] == REASON_TIMEOUT
+                out_b[B_TERMINATED, n] = not timeout
+                out_b[B_TRUNCATED, n] = timeout
+        out_i[I_OUTCOME, n] = counters[n, C_OUTCOME]
+        out_i[I_REASON, n] = counters[n, C_REASON]
+
+
+@numba.njit(cache=True)
+def perturb_initial(params: np.ndarray, state: np.ndarray, rng_states: np.ndarray, n: int) -> None:
+    """Uniform perturbation of both initial states (``randomize`` section), in place."""
+    limits = params[OFF_LIMITS : OFF_LIMITS + N_LIMITS]
+    for side in range(2):
+        own = state[side]
+        spread = params[GP_RAND_POSITION]
+        own[0] += next_in_range(rng_states, n, -spread, spread)
+        own[1] += next_in_range(rng_states, n, -spread, spread)
+        spread = params[GP_RAND_ALTITUDE]
+        own[H] += next_in_range(rng_states, n, -spread, spread)
+        spread = params[GP_RAND_SPEED]
+        speed = own[V] + next_in_range(rng_states, n, -spread, spread)
+        own[V] = min(max(speed, limits[LIM_V_MIN]), limits[LIM_V_MAX])
+        spread = params[GP_RAND_HEADING]
+        own[PSI] += next_in_range(rng_states, n, -spread, spread)
+
+
+@numba.njit(cache=True)
+def reset_rounds(
+    params: np.ndarray,
+    mask: np.ndarray,
+    state: np.ndarray,
+    sensed: np.ndarray,
+    clock: np.ndarray,
+    counters: np.ndarray,
+    done: np.ndarray,
+    rng_states: np.ndarray,
+    history: np.ndarray,
+) -> None:
+    """Put the masked rounds at the scenario's start (their RNG states already seeded)."""
+    sensor_p = params[OFF_SENSOR : OFF_SENSOR + N_SENSOR_PARAMS]
+    for n in range(state.shape[0]):
+        if not mask[n]:
+            continue
+        for side in range(2):
+            for k in range(7):
+                state[n, side, k] = params[GP_INITIAL + 7 * side + k]
+        if params[GP_RANDOMIZE] != 0.0:
+            perturb_initial(params, state[n], rng_states, n)
+        for k in range(C_SIZE):
+            counters[n, k] = 0
+        counters[n, C_HEALTH] = int(params[GP_HEALTH])
+        counters[n, C_HEALTH + 1] = int(params[GP_HEALTH + 1])
+        clock[n, K_TIME] = 0.0
+        for side in range(2):
+            clock[n, K_LAST_HIT + side] = -1.0
+        for slot in range(history.shape[1]):
+            for side in range(2):
+                for k in range(7):
+                    history[n, slot, side, k] = state[n, side, k]
+        for side in range(2):
+            read_frame(sensor_p, state[n, 1 - side], rng_states, n, sensed[n, side])
+            clock[n, K_NEXT_FRAME + side] = first_interval(sensor_p, rng_states, n)
+        done[n] = False
+
+
+class Kernels(NamedTuple):
+    """The entry points of one backend (numba dispatchers or plain functions)."""
+
+    decision_step: Callable[..., None]
+    reset_rounds: Callable[..., None]
+    observe_batch: Callable[..., None]
+    jit: bool
+
+
+_KERNEL_NAMES = (
+    "update_weapon",
+    "judge",
+    "write_posture",
+    "advance_round",
+    "decision_step",
+    "perturb_initial",
+    "reset_rounds",
+)
+_PLAIN_KERNELS: Kernels | None = None
+
+
+def _plain_kernels() -> Kernels:
+    """The rules as interpreted Python, on the reference dynamics (built once)."""
+    rng_py = plain_functions(rng, ["next_uint64", "next_uniform", "next_normal", "next_in_range"])
+    geometry_py = plain_functions(
+        geometry, ["angle_between", "relative_geometry", "range_m", "along_velocity"]
+    )
+    sensors_py = plain_functions(sensors, ["read_frame", "first_interval", "sense"], {**rng_py})
+    reward_py = plain_functions(reward, ["speed_reward", "red_reward"])
+    observation_py = plain_functions(observation, ["observe", "observe_batch"], {**geometry_py})
+    overrides: dict[str, Any] = {
+        **rng_py,
+        **geometry_py,
+        **sensors_py,
+        **reward_py,
+        **observation_py,
+        "maneuver_controls": dynamics_reference.maneuver_controls,
+        "euler_step_limited": dynamics_reference.euler_step_limited,
+    }
+    twins = plain_functions(sys.modules[__name__], _KERNEL_NAMES, overrides)
+    return Kernels(
+        twins["decision_step"], twins["reset_rounds"], observation_py["observe_batch"], jit=False
+    )
+
+
+def build_kernels(jit: bool) -> Kernels:
+    """The numba-compiled kernels (``jit=True``) or their plain-Python twins."""
+    global _PLAIN_KERNELS
+    if jit:
+        return Kernels(decision_step, reset_rounds, observe_batch, jit=True)
+    if _PLAIN_KERNELS is None:
+        _PLAIN_KERNELS = _plain_kernels()
+    return _PLAIN_KERNELS
+
+
+_KERNEL_MODULES = (sys.modules[__name__], sensors, reward, observation, geometry, rng)
+refresh_stale_caches(
+    "core_kernels", _KERNEL_MODULES, (*_KERNEL_MODULES, dynamics, maneuvers, aircraft, outcomes)
+)

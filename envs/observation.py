@@ -1,0 +1,94 @@
+"""The 14-dim observation of Section 3.2.1 (SPEC section 4), from one side's point of view.
+
+Layout (index: quantity, scaling to about [-1, 1]); "r" is the observing side, "b" its
+opponent, whatever their colours, so blue's view of red mirrors red's view of blue:
+
+==  =========  ================================================================
+ 0  v_r        (v - speed_center) / speed_scale                 (own, current)
+ 1  v_b        same                                             (opponent, sensed)
+ 2  x_r        x / position_scale                               (north)
+ 3  y_r        y / position_scale                               (east)
+ 4  h_r        (h - altitude_center) / altitude_scale
+ 5  x_b        as x_r, from the latest sensor frame
+ 6  y_b        as y_r
+ 7  h_b        as h_r
+ 8  AA_r       aspect angle of the opponent seen from own aircraft, 2 a / pi - 1
+ 9  AA_b       aspect angle of own aircraft seen from the opponent
+10  ATA_r      own antenna train angle on the opponent
+11  ATA_b      the opponent's antenna train angle on own aircraft
+12  dh         (h_r - h_b) / altitude_difference_scale
+13  HCA        heading crossing angle, 2 a / pi - 1
+==  =========  ================================================================
+
+Angles live in [0, pi] and map to [-1, 1]. Own quantities are the true current state; the
+opponent's (and every angle that involves it) come from the latest sensor frame. Bank is not
+observed. The scales are the scenario's ``observation`` section.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from envs.geometry import relative_geometry
+from envs.scenario import ObservationScales
+
+OBS_SIZE = 14
+OBS_NAMES: tuple[str, ...] = (
+    "v_r", "v_b", "x_r", "y_r", "h_r", "x_b", "y_b", "h_b",
+    "aa_r", "aa_b", "ata_r", "ata_b", "dh", "hca",
+)  # fmt: skip
+
+SCALE_POSITION = 0
+SCALE_ALT_CENTER = 1
+SCALE_ALT = 2
+SCALE_SPEED_CENTER = 3
+SCALE_SPEED = 4
+SCALE_DH = 5
+N_SCALES = 6
+
+
+def observation_scales(scales: ObservationScales) -> np.ndarray:
+    """The scenario's observation scales packed for :func:`observe`."""
+    packed = np.empty(N_SCALES)
+    packed[SCALE_POSITION] = scales.position_scale_m
+    packed[SCALE_ALT_CENTER] = scales.altitude_center_m
+    packed[SCALE_ALT] = scales.altitude_scale_m
+    packed[SCALE_SPEED_CENTER] = scales.speed_center_mps
+    packed[SCALE_SPEED] = scales.speed_scale_mps
+    packed[SCALE_DH] = scales.altitude_difference_scale_m
+    return packed
+
+
+@numba.njit(cache=True)
+def observe(own: np.ndarray, opponent: np.ndarray, scales: np.ndarray, out: np.ndarray) -> None:
+    """Fill ``out`` (14,) with the view of ``own`` (true state) on ``opponent`` (as sensed)."""
+    _, own_ata, own_aa, hca = relative_geometry(own, opponent)
+    _, opp_ata, opp_aa, _ = relative_geometry(opponent, own)
+    angle_scale = 2.0 / math.pi
+    position_scale = scales[SCALE_POSITION]
+    out[0] = (own[3] - scales[SCALE_SPEED_CENTER]) / scales[SCALE_SPEED]
+    out[1] = (opponent[3] - scales[SCALE_SPEED_CENTER]) / scales[SCALE_SPEED]
+    out[2] = own[0] / position_scale
+    out[3] = own[1] / position_scale
+    out[4] = (own[2] - scales[SCALE_ALT_CENTER]) / scales[SCALE_ALT]
+    out[5] = opponent[0] / position_scale
+    out[6] = opponent[1] / position_scale
+    out[7] = (opponent[2] - scales[SCALE_ALT_CENTER]) / scales[SCALE_ALT]
+    out[8] = own_aa * angle_scale - 1.0
+    out[9] = opp_aa * angle_scale - 1.0
+    out[10] = own_ata * angle_scale - 1.0
+    out[11] = opp_ata * angle_scale - 1.0
+    out[12] = (own[2] - opponent[2]) / scales[SCALE_DH]
+    out[13] = hca * angle_scale - 1.0
+
+
+@numba.njit(cache=True)
+def observe_batch(
+    states: np.ndarray, sensed: np.ndarray, side: int, scales: np.ndarray, out: np.ndarray
+) -> None:
+    """Fill ``out`` (N, 14) with ``side``'s view of every round (``states``/``sensed``: N,2,7)."""
+    for n in range(states.shape[0]):
+        observe(states[n, side], sensed[n, side], scales, out[n])
