@@ -34,10 +34,25 @@ weapon_zone:
       dwell_s: 1.0        # the target must be held for one decision period
       cooldown_s: 1.0     # then the gun is cold for one second before a new dwell starts
       note: calibrated cone, see measured_kill_rates
-  # Filled in from measurements, one entry per variant, e.g.
-  #   literal: {rounds: 100, kill_rate: 0.03, red: expert, blue: expert,
-  #             command: "bench play --scenario fig9c --red expert --blue expert --rounds 100"}
-  measured_kill_rates: {}
+  # Measured 2026-12-12 (UTC): expert vs expert, 100 rounds (seeds 0..99) from each of
+  # fig9a, fig9b, fig9c, pooled (300 rounds). Per posture: literal 0.14 / 0.21 / 0.14,
+  # calibrated 0.90 / 0.94 / 0.88. The literal zone kills in fewer than 20 % of the pooled
+  # rounds (and of fig9c's, the win-rate experiment's start), so `active` stays `calibrated`
+  # (SPEC section 5). Other match-ups and the regenerating command: reports/experts.md
+  # (`bench play --report reports/experts.md --rounds 100 --seed 0`).
+  measured_kill_rates:
+    literal:
+      rounds: 300
+      kill_rate: 0.163
+      red: expert
+      blue: expert
+      command: "bench play --scenario fig9X --red expert --blue expert --rounds 100 --seed 0 --weapon-zone literal, X = a, b, c"
+    calibrated:
+      rounds: 300
+      kill_rate: 0.907
+      red: expert
+      blue: expert
+      command: "bench play --scenario fig9X --red expert --blue expert --rounds 100 --seed 0 --weapon-zone calibrated, X = a, b, c"
 
 sensors:
   frames:

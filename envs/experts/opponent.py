@@ -1,0 +1,207 @@
+"""Opponent objects: what the environments call to get the non-learning side's actions.
+
+`make_opponent(name_or_callable, n_rounds, seed)` returns an object with
+`act(core, side) -> int64[N]` and `reset(mask=None, seeds=None)`. Built-in experts read
+only `core.state[:, side]` (their own aircraft) and `core.sensed(side)` (their latest
+sensor frame of the opponent); a user callable receives that side's 14-dim observation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from envs.experts import policies
+from envs.experts.tuning import NEUTRAL, ExpertTuning
+
+EXPERT_NAMES: tuple[str, ...] = ("expert", "pursuit", "evade", "straight", "random")
+_KINDS: dict[str, int] = {
+    "expert": policies.EXPERT_KIND,
+    "pursuit": policies.PURSUIT_KIND,
+    "evade": policies.EVADE_KIND,
+    "straight": policies.STRAIGHT,
+    "random": policies.RANDOM,
+}
+
+
+@runtime_checkable
+class Opponent(Protocol):
+    """What an environment needs from the side it does not train."""
+
+    n_rounds: int
+
+    def act(self, core: Any, side: int) -> np.ndarray: ...
+
+    def reset(
+        self, mask: np.ndarray | None = None, seeds: int | Sequence[int] | None = None
+    ) -> None: ...
+
+
+def _select(n_rounds: int, mask: np.ndarray | None) -> np.ndarray:
+    if mask is None:
+        return np.arange(n_rounds)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.shape != (n_rounds,):
+        raise ValueError(f"reset mask has shape {mask.shape}; expected ({n_rounds},)")
+    return np.flatnonzero(mask)
+
+
+def _seeds_for(
+    idx: np.ndarray, n_rounds: int, seeds: int | Sequence[int] | None
+) -> np.ndarray | None:
+    """Seeds for the selected rounds, read as `DogfightCore.reset` reads them.
+
+    An int `s` seeds the selected rounds `s, s + 1, ...`; a sequence covers either all N
+    rounds or only the selected ones.
+    """
+    if seeds is None:
+        return None
+    if np.isscalar(seeds):
+        return int(seeds) + np.arange(idx.size)  # type: ignore[arg-type]
+    seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
+    if seeds.size == n_rounds:
+        return seeds[idx]
+    if seeds.size == idx.size:
+        return seeds
+    raise ValueError(
+        f"reset got {seeds.size} seeds; expected {n_rounds} (one per round) "
+        f"or {idx.size} (one per reset round)"
+    )
+
+
+def _limits_from(core: Any) -> np.ndarray:
+    """The aircraft limits vector (`AircraftLimits.as_array` layout) the core flies with."""
+    limits = core.limits
+    if hasattr(limits, "as_array"):
+        limits = limits.as_array()
+    return np.asarray(limits, dtype=np.float64)
+
+
+def stream_states(seeds: np.ndarray, stream: int) -> np.ndarray:
+    """One RNG state per round seed, on a stream apart from the core's and the other side's.
+
+    The core seeds round i's sensor stream with `SeedSequence(seed_i)`; an opponent's
+    stream is `SeedSequence(seed_i, spawn_key=(_SALT, stream))`, so the same round seed
+    gives unrelated draws for the core, red's opponent object and blue's.
+    """
+    out = np.empty(len(seeds), dtype=np.uint64)
+    for k, seed in enumerate(seeds):
+        if int(seed) < 0:
+            raise ValueError(f"opponent seeds must be non-negative integers, got {int(seed)}")
+        sequence = np.random.SeedSequence(int(seed), spawn_key=(_SALT, int(stream)))
+        out[k] = sequence.generate_state(1, dtype=np.uint64)[0]
+    return out
+
+
+_SALT = 0x6F70706F  # "oppo": keeps opponent streams apart from the core's
+
+
+class ExpertOpponent:
+    """A built-in expert over N rounds: per-round behaviour mode and RNG stream."""
+
+    def __init__(
+        self,
+        name: str,
+        n_rounds: int = 1,
+        seed: int = 0,
+        tuning: ExpertTuning | None = None,
+        stream: int = 0,
+    ) -> None:
+        if name not in _KINDS:
+            raise ValueError(f"unknown expert {name!r}; allowed: {', '.join(EXPERT_NAMES)}")
+        if n_rounds < 1:
+            raise ValueError(f"n_rounds must be >= 1, got {n_rounds}")
+        self.name = name
+        self.n_rounds = int(n_rounds)
+        self.kind = _KINDS[name]
+        self.tuning = tuning or ExpertTuning()
+        self._table = self.tuning.weight_table()
+        self._params = self.tuning.params()
+        self.modes = np.full(self.n_rounds, NEUTRAL, dtype=np.int64)
+        self.stream = int(stream)
+        self.rng_state = stream_states(int(seed) + np.arange(self.n_rounds), self.stream)
+        self._out = np.zeros(self.n_rounds, dtype=np.int64)
+        self._limits: np.ndarray | None = None
+        self._limits_owner: Any = None
+
+    def reset(
+        self, mask: np.ndarray | None = None, seeds: int | Sequence[int] | None = None
+    ) -> None:
+        """Back to the neutral mode; reseed the selected rounds' streams when seeds are given.
+
+        Without seeds a round's stream carries on, which keeps auto-reset runs reproducible.
+        """
+        idx = _select(self.n_rounds, mask)
+        self.modes[idx] = NEUTRAL
+        chosen = _seeds_for(idx, self.n_rounds, seeds)
+        if chosen is not None:
+            self.rng_state[idx] = stream_states(chosen, self.stream)
+
+    def act(self, core: Any, side: int) -> np.ndarray:
+        """Actions for every round (done rounds included; the core ignores them)."""
+        own = np.ascontiguousarray(core.state[:, side], dtype=np.float64)
+        opp = np.ascontiguousarray(core.sensed(side), dtype=np.float64)
+        if own.shape[0] != self.n_rounds:
+            raise ValueError(
+                f"opponent {self.name!r} was built for {self.n_rounds} rounds, "
+                f"the core has {own.shape[0]}"
+            )
+        if self._limits_owner is not core:
+            self._limits, self._limits_owner = _limits_from(core), core
+        policies.decide_batch(
+            self.kind, own, opp, self.modes, self.rng_state, self._table, self._params,
+            self._limits, self._out,
+        )
+        return self._out.copy()
+
+
+class CallableOpponent:
+    """Wraps `fn(observation_14) -> int`, called once per round per decision."""
+
+    def __init__(self, fn: Callable[[np.ndarray], int], n_rounds: int = 1) -> None:
+        self.fn = fn
+        self.n_rounds = int(n_rounds)
+
+    def reset(
+        self, mask: np.ndarray | None = None, seeds: int | Sequence[int] | None = None
+    ) -> None:
+        """Stateless: nothing to reset."""
+
+    def act(self, core: Any, side: int) -> np.ndarray:
+        obs = core.observation(side)
+        out = np.empty(obs.shape[0], dtype=np.int64)
+        for i in range(obs.shape[0]):
+            a = int(self.fn(obs[i]))
+            if not 0 <= a < policies.N_ACTIONS:
+                raise ValueError(
+                    f"opponent callable {getattr(self.fn, '__name__', self.fn)!r} returned "
+                    f"action {a}; allowed: 0..{policies.N_ACTIONS - 1}"
+                )
+            out[i] = a
+        return out
+
+
+def make_opponent(
+    name_or_callable: str | Callable[[np.ndarray], int] | Opponent,
+    n_rounds: int = 1,
+    seed: int = 0,
+    tuning: ExpertTuning | None = None,
+    stream: int = 0,
+) -> Opponent:
+    """An expert by name (see `EXPERT_NAMES`), a wrapped callable, or an opponent as is.
+
+    `stream` separates the random streams of two opponents built from the same seed (the
+    two sides of `bench play`); `tuning` replaces the experts' default weights.
+    """
+    if isinstance(name_or_callable, str):
+        return ExpertOpponent(name_or_callable, n_rounds, seed, tuning, stream)
+    if isinstance(name_or_callable, Opponent):
+        return name_or_callable
+    if callable(name_or_callable):
+        return CallableOpponent(name_or_callable, n_rounds)
+    raise TypeError(
+        f"opponent must be one of {', '.join(EXPERT_NAMES)}, a callable or an Opponent; "
+        f"got {type(name_or_callable).__name__}"
+    )

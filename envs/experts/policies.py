@@ -1,0 +1,200 @@
+"""The experts' decision rules as numba kernels, batched over rounds.
+
+Every rule is a pure function of the deciding aircraft's own true state, its latest sensor
+frame of the opponent (position, speed, flight-path angle and heading; the frame's bank
+slot is never read), a per-round behaviour mode and a per-round RNG state. The look-ahead
+experts fly each of the 7 manoeuvres for the 1 s decision with the real manoeuvre control
+law and dynamics on a coarse internal step, then hold trim for 2 s (so that a roll is
+valued by the turn it sets up), fly the opponent straight ahead from its sensed state,
+and pick the manoeuvre with the best advantage score for the current mode.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from envs.aircraft import LIM_HARD_DECK, LIM_NZ_MAX, LIM_P_MAX
+from envs.dynamics import GAMMA, MU, PSI, G, H, V, X, Y
+from envs.experts import tuning as tn
+from envs.experts.geometry3d import (
+    lift_unit,
+    perpendicular_alignment,
+    velocity_unit,
+)
+from envs.geometry import angle_between
+from envs.maneuvers import maneuver_step
+from envs.rng import next_uniform
+
+# expert kinds (index into EXPERT_NAMES)
+STRAIGHT, RANDOM, PURSUIT_KIND, EVADE_KIND, EXPERT_KIND = range(5)
+N_ACTIONS = 7
+
+
+@nb.njit(cache=True)
+def predict_own(
+    action: int, own: np.ndarray, limits: np.ndarray, params: np.ndarray, out: np.ndarray
+) -> None:
+    """Fly `action` for the decision period, then hold trim, on a coarse step, into `out`."""
+    out[:] = own
+    steps = max(1, int(round(params[tn.P_LOOK_S] / params[tn.P_SUB_DT])))
+    for _ in range(steps):
+        maneuver_step(out, action, limits, params[tn.P_LOOK_S] / steps, G)
+    hold_steps = int(round(params[tn.P_HOLD_S] / params[tn.P_HOLD_DT]))
+    for _ in range(hold_steps):
+        maneuver_step(out, 0, limits, params[tn.P_HOLD_S] / hold_steps, G)
+
+
+@nb.njit(cache=True)
+def recovery_altitude(own: np.ndarray, limits: np.ndarray, reaction_s: float) -> float:
+    """Lowest altitude of a recovery begun now: roll upright the short way, then pull max g.
+
+    Descent continues on the current flight path during the reaction time and the roll;
+    the pull-out is a circular arc of radius v^2 / (g (n_z max - 1)).
+    """
+    gamma = own[GAMMA]
+    if gamma >= 0.0:
+        return own[H]
+    v = own[V]
+    roll_s = abs(math.atan2(math.sin(own[MU]), math.cos(own[MU]))) / limits[LIM_P_MAX]
+    straight = v * math.sin(gamma) * (reaction_s + roll_s)
+    radius = v * v / (G * max(limits[LIM_NZ_MAX] - 1.0, 0.5))
+    return own[H] + straight - radius * (1.0 - math.cos(gamma))
+
+
+@nb.njit(cache=True)
+def advantage_score(
+    w: np.ndarray, own: np.ndarray, opp_pos: np.ndarray, opp_dir: np.ndarray,
+    opp_speed: float, v_des: float, params: np.ndarray, limits: np.ndarray,
+) -> float:
+    """Weighted advantage of `own` against an opponent at `opp_pos` flying along `opp_dir`."""
+    ex, ey, eh = velocity_unit(own[GAMMA], own[PSI])
+    lx, ly, lh = lift_unit(own[GAMMA], own[PSI], own[MU])
+    bx, by, bh = opp_dir[0], opp_dir[1], opp_dir[2]
+    dx, dy, dh = opp_pos[0] - own[X], opp_pos[1] - own[Y], opp_pos[2] - own[H]
+    d = math.sqrt(dx * dx + dy * dy + dh * dh)
+    lead = w[tn.C_LEAD_S] if d > params[tn.P_LEAD_RANGE] else 0.0
+    ax = dx + bx * opp_speed * lead
+    ay = dy + by * opp_speed * lead
+    ah = dh + bh * opp_speed * lead
+    ata = angle_between(ex, ey, eh, ax, ay, ah)
+    aa = angle_between(bx, by, bh, dx, dy, dh)
+    score = w[tn.T_ATA] * (1.0 - ata / math.pi) + w[tn.T_AA] * (1.0 - aa / math.pi)
+    if w[tn.T_LIFT_TO] != 0.0:
+        lo = w[tn.C_GATE_LO]
+        gate = min(1.0, max(0.0, (ata - lo) / max(w[tn.C_GATE_HI] - lo, 1e-6)))
+        score += w[tn.T_LIFT_TO] * gate * perpendicular_alignment(
+            lx, ly, lh, ex, ey, eh, ax, ay, ah
+        )
+    if w[tn.T_LIFT_AWAY] != 0.0:
+        # our offset from the threat's line of fire: the way out of its nose
+        along = -(dx * bx + dy * by + dh * bh)
+        ox, oy, oh = -dx - along * bx, -dy - along * by, -dh - along * bh
+        nose_on = max(0.0, -math.cos(aa))  # 1 when the threat points straight at us
+        score += w[tn.T_LIFT_AWAY] * nose_on * perpendicular_alignment(
+            lx, ly, lh, ex, ey, eh, ox, oy, oh
+        )
+    if w[tn.T_AIM] != 0.0 and d < params[tn.P_AIM_RANGE]:
+        score += w[tn.T_AIM] * max(0.0, 1.0 - ata / params[tn.P_AIM_CONE])
+    v = own[V]
+    score -= w[tn.T_RANGE] * abs(d - w[tn.C_RANGE_DES]) / 1000.0
+    if w[tn.T_CLOSURE] != 0.0 and d > 1.0:
+        closure = (v * (ex * dx + ey * dy + eh * dh)
+                   - opp_speed * (bx * dx + by * dy + bh * dh)) / d
+        wanted = min(params[tn.P_CLOSURE_MAX], max(-params[tn.P_CLOSURE_MAX],
+                     params[tn.P_CLOSURE_GAIN] * (d - w[tn.C_RANGE_DES])))
+        score -= w[tn.T_CLOSURE] * abs(closure - wanted) / 100.0
+    if v_des > 0.0:
+        score -= w[tn.T_ENERGY] * abs(v - v_des) / 100.0
+    h_low = recovery_altitude(own, limits, params[tn.P_REACTION_S])
+    soft = limits[LIM_HARD_DECK] + params[tn.P_SOFT_FLOOR]
+    score -= w[tn.T_FLOOR] * max(0.0, soft - h_low) / 1000.0
+    if w[tn.T_UP] != 0.0:
+        up = perpendicular_alignment(lx, ly, lh, ex, ey, eh, 0.0, 0.0, 1.0)
+        score += w[tn.T_UP] * (math.sin(own[GAMMA]) + 0.5 * up)
+    return score
+
+
+@nb.njit(cache=True)
+def best_action(
+    w: np.ndarray, own: np.ndarray, opp: np.ndarray, limits: np.ndarray, params: np.ndarray,
+    scratch: np.ndarray,
+) -> int:
+    """Argmax over the 7 manoeuvres of the look-ahead score (ties go to the lower index)."""
+    t = params[tn.P_OPP_HORIZON_S]
+    bx, by, bh = velocity_unit(opp[GAMMA], opp[PSI])
+    opp_dir = np.array((bx, by, bh))
+    opp_pos = np.array((opp[X] + bx * opp[V] * t, opp[Y] + by * opp[V] * t,
+                        opp[H] + bh * opp[V] * t))
+    dx, dy, dh = opp[X] - own[X], opp[Y] - own[Y], opp[H] - own[H]
+    ex, ey, eh = velocity_unit(own[GAMMA], own[PSI])
+    dash = (dx * dx + dy * dy + dh * dh > params[tn.P_DASH_RANGE] ** 2
+            and angle_between(ex, ey, eh, dx, dy, dh) < params[tn.P_DASH_ATA])
+    v_des = w[tn.C_V_DASH] if dash else w[tn.C_V_TURN]
+    best, best_score = 0, -np.inf
+    for a in range(N_ACTIONS):
+        predict_own(a, own, limits, params, scratch)
+        s = advantage_score(w, scratch, opp_pos, opp_dir, opp[V], v_des, params, limits)
+        if s > best_score:
+            best, best_score = a, s
+    return best
+
+
+@nb.njit(cache=True)
+def next_mode(
+    kind: int, mode: int, own: np.ndarray, opp: np.ndarray, params: np.ndarray,
+    limits: np.ndarray,
+) -> int:
+    """State-machine transition on altitude, ATA, AA, range and energy.
+
+    Floor recovery first (with hysteresis); the expert then goes defensive when the threat's
+    nose is on it at close range, it cannot point back and has no energy surplus to spend,
+    offensive when its own nose is near the target, neutral otherwise.
+    """
+    h_low = recovery_altitude(own, limits, params[tn.P_REACTION_S]) - limits[LIM_HARD_DECK]
+    if mode == tn.FLOOR:
+        if h_low < params[tn.P_FLOOR_EXIT] or own[GAMMA] < 0.0:
+            return tn.FLOOR
+    elif h_low < params[tn.P_FLOOR_ENTER]:
+        return tn.FLOOR
+    if kind == PURSUIT_KIND:
+        return tn.PURSUIT
+    if kind == EVADE_KIND:
+        return tn.EVADE
+    ex, ey, eh = velocity_unit(own[GAMMA], own[PSI])
+    bx, by, bh = velocity_unit(opp[GAMMA], opp[PSI])
+    dx, dy, dh = opp[X] - own[X], opp[Y] - own[Y], opp[H] - own[H]
+    d = math.sqrt(dx * dx + dy * dy + dh * dh)
+    ata = angle_between(ex, ey, eh, dx, dy, dh)
+    threat_ata = math.pi - angle_between(bx, by, bh, dx, dy, dh)
+    # specific energy (height + v^2 / 2g): with a large enough surplus the expert does
+    # not go defensive but keeps fighting for the offensive
+    surplus = own[H] - opp[H] + (own[V] * own[V] - opp[V] * opp[V]) / (2.0 * G)
+    if (threat_ata < params[tn.P_DEF_THREAT] and d < params[tn.P_DEF_RANGE]
+            and ata > 0.5 * math.pi and surplus < params[tn.P_DEF_ENERGY]):
+        return tn.DEFENSIVE
+    if ata < params[tn.P_OFF_ATA] and d < params[tn.P_OFF_RANGE]:
+        return tn.OFFENSIVE
+    return tn.NEUTRAL
+
+
+@nb.njit(cache=True)
+def decide_batch(
+    kind: int, own: np.ndarray, opp: np.ndarray, modes: np.ndarray, rng_state: np.ndarray,
+    table: np.ndarray, params: np.ndarray, limits: np.ndarray, out: np.ndarray,
+) -> None:
+    """One decision for each of the N rounds: `out[i]` in 0..6; updates `modes` and RNG."""
+    scratch = np.empty(own.shape[1])
+    for i in range(own.shape[0]):
+        if kind == STRAIGHT:
+            out[i] = 0
+        elif kind == RANDOM:
+            out[i] = min(int(next_uniform(rng_state, i) * N_ACTIONS), N_ACTIONS - 1)
+        elif not (np.isfinite(own[i, X]) and np.isfinite(opp[i, X]) and np.isfinite(opp[i, V])):
+            out[i] = 0
+        else:
+            mode = next_mode(kind, modes[i], own[i], opp[i], params, limits)
+            modes[i] = mode
+            out[i] = best_action(table[mode], own[i], opp[i], limits, params, scratch)

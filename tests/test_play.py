@@ -1,0 +1,67 @@
+"""``bench play``: counts printed, JSON summary, Tacview export, clear errors, reproducibility."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benchmark.cli import main
+from benchmark.play import play_match
+from envs.outcomes import REASON_KILL
+from envs.tacview import read_acmi, round_record_from_acmi
+
+
+def test_prints_the_score_table(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["play", "--scenario", "fig9c", "--red", "expert", "--blue", "straight",
+                 "--rounds", "3", "--seed", "0"]) == 0
+    out = capsys.readouterr().out
+    for word in ("wins", "losses", "draws", "crashes", "expert", "straight", "kill rate",
+                 "mean round length"):
+        assert word in out
+
+
+def test_json_counts_add_up(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["play", "--blue", "random", "--rounds", "4", "--seed", "3", "--json", "-"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["red_wins"] + summary["blue_wins"] + summary["draws"] == 4
+    assert sum(summary["end_reasons"].values()) == 4
+    assert summary["kill_rate"] == summary["kills"] / 4
+    assert summary["red_crashes"] <= summary["blue_wins"]
+
+
+def test_acmi_round_is_parseable(tmp_path: Path) -> None:
+    path = tmp_path / "round.acmi"
+    assert main(["play", "--scenario", "fig9a", "--blue", "straight", "--rounds", "2",
+                 "--acmi", str(path), "--acmi-round", "1"]) == 0
+    parsed = read_acmi(path)
+    assert len(parsed.objects) == 2
+    record = round_record_from_acmi(parsed)
+    assert record.states.shape[1:] == (2, 7)
+    assert record.times[-1] > 10.0
+    # the recorded round matches the one played in the batch
+    played = play_match("fig9a", "expert", "straight", rounds=2, seed=0, record_round=1)
+    assert record.times[-1] == pytest.approx(played.length_s[1], abs=1e-3)
+    kinds = [event.kind for event in played.record.events]
+    if played.end_reason[1] == REASON_KILL:
+        assert kinds[-1] == "kill" and kinds.count("hit") == 2  # 3 health: 2 hits, then a kill
+
+
+def test_same_seed_same_result() -> None:
+    a = play_match("fig9b", "evade", "random", rounds=3, seed=5)
+    b = play_match("fig9b", "evade", "random", rounds=3, seed=5)
+    np.testing.assert_array_equal(a.outcome, b.outcome)
+    np.testing.assert_array_equal(a.length_s, b.length_s)
+
+
+def test_bad_arguments_are_named(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["play", "--rounds", "1", "--weapon-zone", "laser"]) == 2
+    err = capsys.readouterr().err
+    assert "laser" in err and "calibrated" in err and "literal" in err
+    with pytest.raises(SystemExit):
+        main(["play", "--red", "ace"])
+    assert "invalid choice" in capsys.readouterr().err
+    assert main(["play", "--rounds", "2", "--acmi", "x.acmi", "--acmi-round", "5"]) == 2
+    assert "--acmi-round" in capsys.readouterr().err
