@@ -23,6 +23,16 @@ After the last physics step of the decision the time limit is checked (a draw by
 truncation) and red's reward computed (:mod:`envs.reward`). Rounds already over are left
 untouched.
 
+How a decision is computed (the rules above are unchanged by it): each aircraft's velocity
+frame is built from its angles once, integrated directly through the physics steps
+(:func:`envs.maneuvers.frame_law_step`: no trigonometry per step) and read back into angles
+only where angles are read: at the end of the decision, every step when the latency buffer
+is on, at each sensor frame when noise is on. A noise-free frame without latency is a plain
+copy of the opponent, and nothing reads a sensor frame during the decision, so such a frame
+keeps the opponent's velocity frame (:func:`take_frame`) and its angles are read back once,
+after the loop. The weapon test uses the frames' velocity directions. Counters, health and
+sensor countdowns live in locals during the decision.
+
 Array layouts (round axis first): ``state``/``sensed`` (N, 2, 7); ``clock`` (N, K_SIZE);
 ``counters`` (N, C_SIZE) int64; ``done`` (N,) bool; ``rng`` (N,) uint64; ``history``
 (N, slots, 2, 7). Outputs: ``out_f`` (F_SIZE, N), ``out_i`` (I_SIZE, N), ``out_b`` (2, N).
@@ -57,10 +67,22 @@ from envs import (
     sensors,
 )
 from envs.aircraft import LIM_HARD_DECK, LIM_V_MAX, LIM_V_MIN, N_LIMITS, AircraftLimits
-from envs.dynamics import PSI, G, H, V, X, Y, euler_step_limited
-from envs.geometry import along_velocity, range_m, relative_geometry
+from envs.dynamics import (
+    FRAME_SIZE,
+    GAMMA,
+    MU,
+    PSI,
+    G,
+    H,
+    V,
+    X,
+    Y,
+    angles_from_frame,
+    frame_from_angles,
+)
+from envs.geometry import range_m, relative_geometry
 from envs.kernel_cache import refresh_stale_caches
-from envs.maneuvers import maneuver_controls
+from envs.maneuvers import frame_law_step, maneuver_setpoints
 from envs.observation import observe_batch
 from envs.outcomes import (
     BLUE_WIN,
@@ -80,8 +102,13 @@ from envs.reward import N_REWARD_PARAMS, red_reward, reward_params
 from envs.rng import next_in_range
 from envs.scenario import Scenario
 from envs.sensors import (
+    ARRIVAL_TOLERANCE_S,
     N_SENSOR_PARAMS,
+    SEN_FRAMES_ON,
+    SEN_INTERVAL_HIGH,
+    SEN_INTERVAL_LOW,
     SEN_LAG_STEPS,
+    SEN_NOISE_ON,
     first_interval,
     read_frame,
     sense,
@@ -179,42 +206,38 @@ def pack_params(scenario: Scenario, limits: AircraftLimits) -> np.ndarray:
 
 @numba.njit(cache=True, inline="always")
 def update_weapon(
-    counters: np.ndarray,
-    clock: np.ndarray,
-    side: int,
-    in_zone: bool,
-    dwell_steps: int,
-    cooldown_steps: int,
-) -> int:
-    """Advance ``side``'s weapon by one physics step; 1 when it scores a hit, else 0."""
-    if counters[C_COOLDOWN + side] > 0:
-        counters[C_COOLDOWN + side] -= 1
-        counters[C_DWELL + side] = 0
-        return 0
+    dwell: int, cooldown: int, in_zone: bool, dwell_steps: int, cooldown_steps: int
+) -> tuple[int, int, bool]:
+    """One physics step of a weapon: ``(dwell, cooldown, hit)`` after it.
+
+    ``dwell`` counts consecutive steps with the target in the zone, ``cooldown`` the steps
+    left before the weapon is ready again; a hit restarts the dwell and starts the cooldown.
+    """
+    if cooldown > 0:
+        return 0, cooldown - 1, False
     if not in_zone:
-        counters[C_DWELL + side] = 0
-        return 0
-    counters[C_DWELL + side] += 1
-    if counters[C_DWELL + side] < dwell_steps:
-        return 0
-    counters[C_DWELL + side] = 0
-    counters[C_COOLDOWN + side] = cooldown_steps
-    target = C_HEALTH + 1 - side
-    if counters[target] > 0:
-        counters[target] -= 1
-    clock[K_LAST_HIT + side] = clock[K_TIME]
-    return 1
+        return 0, cooldown, False
+    dwell += 1
+    if dwell < dwell_steps:
+        return dwell, cooldown, False
+    return 0, cooldown_steps, True
 
 
 @numba.njit(cache=True, inline="always")
 def judge(
-    state: np.ndarray, counters: np.ndarray, squared_range: float, deck: float, escape: float
+    red_altitude: float,
+    blue_altitude: float,
+    red_health: int,
+    blue_health: int,
+    squared_range: float,
+    deck: float,
+    escape: float,
 ) -> tuple[int, int]:
     """``(outcome, reason)`` after a physics step: losses first, then separation."""
-    red_crashed = state[0, H] < deck
-    blue_crashed = state[1, H] < deck
-    red_killed = counters[C_HEALTH] <= 0
-    blue_killed = counters[C_HEALTH + 1] <= 0
+    red_crashed = red_altitude < deck
+    blue_crashed = blue_altitude < deck
+    red_killed = red_health <= 0
+    blue_killed = blue_health <= 0
     red_lost = red_crashed or red_killed
     blue_lost = blue_crashed or blue_killed
     if red_lost and blue_lost:
@@ -228,6 +251,33 @@ def judge(
     if squared_range > escape * escape:
         return DRAW, REASON_DISENGAGED
     return ONGOING, REASON_ONGOING
+
+
+@numba.njit(cache=True, inline="always")
+def frame_along(frame: np.ndarray, dx: float, dy: float, dz: float) -> float:
+    """Component of ``(dx, dy, dz)`` (north, east, up) along a velocity frame's direction.
+
+    The frame's first column is the velocity direction in north-east-down axes; this is
+    :func:`envs.geometry.along_velocity` for an aircraft whose angles have not been read back.
+    """
+    return frame[0] * dx + frame[3] * dy - frame[6] * dz
+
+
+@numba.njit(cache=True, inline="always")
+def take_frame(
+    reported: np.ndarray, reported_frame: np.ndarray, out: np.ndarray, out_frame: np.ndarray
+) -> None:
+    """A noise-free sensor frame of ``reported`` whose angles are read back later.
+
+    Position and speed go into ``out`` (with the heading, which
+    :func:`envs.dynamics.angles_from_frame` keeps at the vertical), the velocity frame into
+    ``out_frame``; ``angles_from_frame(out_frame, out)`` completes ``out``.
+    """
+    for k in range(4):
+        out[k] = reported[k]
+    out[PSI] = reported[PSI]
+    for k in range(FRAME_SIZE):
+        out_frame[k] = reported_frame[k]
 
 
 @numba.njit(cache=True)
@@ -255,6 +305,7 @@ def advance_round(
     counters: np.ndarray,
     rng_states: np.ndarray,
     history: np.ndarray,
+    frames: np.ndarray,
     out_f: np.ndarray,
     out_i: np.ndarray,
 ) -> bool:
@@ -263,8 +314,6 @@ def advance_round(
     sensor_p = params[OFF_SENSOR : OFF_SENSOR + N_SENSOR_PARAMS]
     dt = params[GP_DT]
     gravity = params[GP_GRAVITY]
-    v_min = limits[LIM_V_MIN]
-    v_max = limits[LIM_V_MAX]
     zone_max_sq = params[GP_ZONE_RANGE] ** 2
     zone_min_sq = params[GP_ZONE_MIN_RANGE] ** 2
     cos_cone = math.cos(params[GP_ZONE_CONE])
@@ -278,23 +327,73 @@ def advance_round(
     red_speed_before = state[0, V]
     outcome = ONGOING
     reason = REASON_ONGOING
+    # The velocity frames are integrated directly (envs.dynamics, "The velocity frame carried
+    # across steps"); the angles in ``state`` are read back only where something reads them.
+    red_frame = frames[0]
+    blue_frame = frames[1]
+    red_view = frames[2]  # the frame of blue in red's latest sensor frame, and vice versa
+    blue_view = frames[3]
+    frame_from_angles(state[0, GAMMA], state[0, PSI], state[0, MU], red_frame)
+    frame_from_angles(state[1, GAMMA], state[1, PSI], state[1, MU], blue_frame)
+    red_nx, red_nz, red_p = maneuver_setpoints(red_action, limits)
+    blue_nx, blue_nz, blue_p = maneuver_setpoints(blue_action, limits)
+    countdown = clock[K_NEXT_FRAME : K_NEXT_FRAME + 2]
+    # Without latency, noise or always-on frames a sensor frame is a plain copy of the
+    # opponent, and nothing reads ``sensed`` during a decision: the copy keeps the frame and
+    # its angles are read back once, after the loop. Otherwise ``sense`` runs as written.
+    frames_always = sensor_p[SEN_FRAMES_ON] == 0.0
+    plain_copies = not frames_always and slots == 1 and sensor_p[SEN_NOISE_ON] == 0.0
+    interval_low = sensor_p[SEN_INTERVAL_LOW]
+    interval_high = sensor_p[SEN_INTERVAL_HIGH]
+    red_saw = False
+    blue_saw = False
+    # Counters live in locals during the decision and go back to the arrays after it.
+    step = counters[C_STEP]
+    red_health = counters[C_HEALTH]
+    blue_health = counters[C_HEALTH + 1]
+    red_dwell = counters[C_DWELL]
+    blue_dwell = counters[C_DWELL + 1]
+    red_cooldown = counters[C_COOLDOWN]
+    blue_cooldown = counters[C_COOLDOWN + 1]
+    red_hits = 0
+    blue_hits = 0
+    red_next = countdown[0]  # time left to each side's next sensor frame
+    blue_next = countdown[1]
     for _ in range(int(params[GP_STEPS])):
-        for side in range(2):
-            action = red_action if side == 0 else blue_action
-            nx, nz, p = maneuver_controls(action, state[side], limits)
-            euler_step_limited(state[side], nx, nz, p, dt, gravity, v_min, v_max)
-        step = counters[C_STEP] + 1
-        counters[C_STEP] = step
-        clock[K_TIME] = step * dt  # a product, not a running sum: no drift over 30000 steps
-        if slots > 1:
-            slot = history[step % slots]
-            for side in range(2):
-                for k in range(7):
-                    slot[side, k] = state[side, k]
-            delayed = history[(step - lag) % slots]
-        else:
-            delayed = state
-        sense(sensor_p, delayed, clock[K_NEXT_FRAME : K_NEXT_FRAME + 2], sensed, rng_states, n, dt)
+        frame_law_step(state[0], red_frame, red_nx, red_nz, red_p, limits, dt, gravity)
+        frame_law_step(state[1], blue_frame, blue_nx, blue_nz, blue_p, limits, dt, gravity)
+        step += 1
+        if not plain_copies:
+            if slots > 1:  # the latency buffer holds every step's true states
+                angles_from_frame(red_frame, state[0])
+                angles_from_frame(blue_frame, state[1])
+                slot = history[step % slots]
+                for side in range(2):
+                    for k in range(7):
+                        slot[side, k] = state[side, k]
+                delayed = history[(step - lag) % slots]
+            else:  # the angles of the aircraft that a frame arriving now reports
+                if frames_always or red_next - dt <= ARRIVAL_TOLERANCE_S:
+                    angles_from_frame(blue_frame, state[1])
+                if frames_always or blue_next - dt <= ARRIVAL_TOLERANCE_S:
+                    angles_from_frame(red_frame, state[0])
+                delayed = state
+            countdown[0] = red_next
+            countdown[1] = blue_next
+            sense(sensor_p, delayed, countdown, sensed, rng_states, n, dt)
+            red_next = countdown[0]
+            blue_next = countdown[1]
+        else:  # sense's countdowns and draws, side by side; the copies keep the frames
+            red_next -= dt
+            if red_next <= ARRIVAL_TOLERANCE_S:
+                red_next += next_in_range(rng_states, n, interval_low, interval_high)
+                take_frame(state[1], blue_frame, sensed[0], red_view)
+                red_saw = True
+            blue_next -= dt
+            if blue_next <= ARRIVAL_TOLERANCE_S:
+                blue_next += next_in_range(rng_states, n, interval_low, interval_high)
+                take_frame(state[0], red_frame, sensed[1], blue_view)
+                blue_saw = True
         dx = state[1, X] - state[0, X]
         dy = state[1, Y] - state[0, Y]
         dz = state[1, H] - state[0, H]
@@ -303,17 +402,47 @@ def advance_round(
         blue_in_zone = False
         if zone_min_sq <= squared_range <= zone_max_sq:  # angles only when they can matter
             threshold = cos_cone * math.sqrt(squared_range)  # ATA <= cone, as cosines
-            red_in_zone = along_velocity(state[0], dx, dy, dz) >= threshold
-            blue_in_zone = along_velocity(state[1], -dx, -dy, -dz) >= threshold
-        out_i[I_HITS, n] += update_weapon(
-            counters, clock, 0, red_in_zone, dwell_steps, cooldown_steps
+            red_in_zone = frame_along(red_frame, dx, dy, dz) >= threshold
+            blue_in_zone = frame_along(blue_frame, -dx, -dy, -dz) >= threshold
+        red_dwell, red_cooldown, red_hit = update_weapon(
+            red_dwell, red_cooldown, red_in_zone, dwell_steps, cooldown_steps
         )
-        out_i[I_HITS + 1, n] += update_weapon(
-            counters, clock, 1, blue_in_zone, dwell_steps, cooldown_steps
+        blue_dwell, blue_cooldown, blue_hit = update_weapon(
+            blue_dwell, blue_cooldown, blue_in_zone, dwell_steps, cooldown_steps
         )
-        outcome, reason = judge(state, counters, squared_range, deck, escape)
+        if red_hit:
+            red_hits += 1
+            if blue_health > 0:
+                blue_health -= 1
+            clock[K_LAST_HIT] = step * dt
+        if blue_hit:
+            blue_hits += 1
+            if red_health > 0:
+                red_health -= 1
+            clock[K_LAST_HIT + 1] = step * dt
+        outcome, reason = judge(
+            state[0, H], state[1, H], red_health, blue_health, squared_range, deck, escape
+        )
         if outcome != ONGOING:
             break
+    countdown[0] = red_next
+    countdown[1] = blue_next
+    counters[C_STEP] = step
+    clock[K_TIME] = step * dt  # a product, not a running sum: no drift over 30000 steps
+    counters[C_HEALTH] = red_health
+    counters[C_HEALTH + 1] = blue_health
+    counters[C_DWELL] = red_dwell
+    counters[C_DWELL + 1] = blue_dwell
+    counters[C_COOLDOWN] = red_cooldown
+    counters[C_COOLDOWN + 1] = blue_cooldown
+    out_i[I_HITS, n] = red_hits
+    out_i[I_HITS + 1, n] = blue_hits
+    angles_from_frame(red_frame, state[0])
+    angles_from_frame(blue_frame, state[1])
+    if red_saw:
+        angles_from_frame(red_view, sensed[0])
+    if blue_saw:
+        angles_from_frame(blue_view, sensed[1])
     if outcome == ONGOING and clock[K_TIME] >= params[GP_MAX_TIME] - TIME_TOLERANCE_S:
         outcome = DRAW
         reason = REASON_TIMEOUT
@@ -357,6 +486,7 @@ def decision_step(
     for n in range(state.shape[0]):
         if not done[n] and not (0 <= red_action[n] <= 6 and 0 <= blue_action[n] <= 6):
             raise ValueError("actions must be manoeuvres 0..6")
+    frames = np.empty((4, FRAME_SIZE))  # scratch: a round's velocity frames and sensed ones
     for n in range(state.shape[0]):
         out_i[I_HITS, n] = 0
         out_i[I_HITS + 1, n] = 0
@@ -370,7 +500,7 @@ def decision_step(
         else:
             ended = advance_round(
                 params, n, red_action[n], blue_action[n], state[n], sensed[n], clock[n],
-                counters[n], rng_states, history[n], out_f, out_i,
+                counters[n], rng_states, history[n], frames, out_f, out_i,
             )  # fmt: skip
             if ended:
                 done[n] = True
@@ -449,6 +579,8 @@ class Kernels(NamedTuple):
 
 _KERNEL_NAMES = (
     "update_weapon",
+    "frame_along",
+    "take_frame",
     "judge",
     "write_posture",
     "advance_round",
@@ -474,8 +606,10 @@ def _plain_kernels() -> Kernels:
         **sensors_py,
         **reward_py,
         **observation_py,
-        "maneuver_controls": dynamics_reference.maneuver_controls,
-        "euler_step_limited": dynamics_reference.euler_step_limited,
+        "frame_from_angles": dynamics_reference.frame_from_angles,
+        "angles_from_frame": dynamics_reference.angles_from_frame,
+        "maneuver_setpoints": dynamics_reference.maneuver_setpoints,
+        "frame_law_step": dynamics_reference.frame_law_step,
     }
     twins = plain_functions(sys.modules[__name__], _KERNEL_NAMES, overrides)
     return Kernels(

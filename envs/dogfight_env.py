@@ -11,6 +11,8 @@ from gymnasium import spaces
 
 from envs.info import BLUE, RED, reset_info, step_info
 
+F_REWARD = 0  # row of red's reward in the core's float block (envs.core_kernels.F_REWARD)
+
 N_ACTIONS = 7
 OBS_DIM = 14
 # Entries of the observation that are angles mapped from [0, pi] onto [-1, 1] (AA, ATA, HCA).
@@ -198,13 +200,8 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
         info = step_info(self.core, result, 0, int(blue_action[0]), RED)
         if self._recorder is not None:
             self._recorder.add_step(self.core, info)
-        return (
-            self._observe(),
-            float(result.reward[0]),
-            bool(result.terminated[0]),
-            bool(result.truncated[0]),
-            info,
-        )
+        terminated, truncated = result.flags[:, 0].tolist()
+        return self._observe(), float(result.floats[F_REWARD, 0]), terminated, truncated, info
 
     # -- helpers -------------------------------------------------------------------------
     def _start_round(self, round_seed: int) -> None:

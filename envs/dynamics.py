@@ -36,6 +36,12 @@ vertical. The manoeuvre law (:mod:`envs.maneuvers`, switch ``bank_hold`` of the 
 config) adds the opposite of that term to its roll command, within the roll-rate limit, so the
 game flies SPEC's mu' = p away from the vertical and stays finite through it.
 
+Rodrigues' coefficients ``sin(t)/t`` and ``(1 - cos t)/t^2`` use their Taylor series for the
+small rotation of a 100 Hz step (:func:`rotation_coefficients`). Inside a decision the game
+carries the frame ``C`` itself from step to step (:func:`frame_step`, with
+:func:`frame_from_angles` and :func:`angles_from_frame` at the ends): the same operations as
+:func:`euler_step` without the angle round trip, so one step of either gives the same numbers.
+
 Speed: the model has no drag, so full n_x would accelerate without end.
 :func:`euler_step_limited` holds the speed inside ``[v_min, v_max]`` after every step
 (a saturation, as an engine and a stall would); the game uses it. :func:`euler_step` is the
@@ -146,8 +152,9 @@ def _step_with_trig(
 
     # 2. Rotation vector of the velocity frame over the step (body axes: roll, pitch, yaw).
     wx = p * dt
-    wy = g * (nz - c22) / v_rate * dt
-    wz = g * c21 / v_rate * dt
+    rate_scale = g / v_rate * dt  # off the frame's chain of dependent operations
+    wy = (nz - c22) * rate_scale
+    wz = c21 * rate_scale
     a, b = rotation_coefficients(wx * wx + wy * wy + wz * wz)
     # Rodrigues: R = I + a W + b W^2 with W = [w]x; only the entries used below.
     r00 = 1.0 - b * (wy * wy + wz * wz)
@@ -289,8 +296,9 @@ def frame_step(
     state[V] = speed
 
     wx = p * dt
-    wy = g * (nz - c22) / v_rate * dt
-    wz = g * c21 / v_rate * dt
+    rate_scale = g / v_rate * dt  # off the frame's chain of dependent operations
+    wy = (nz - c22) * rate_scale
+    wz = c21 * rate_scale
     a, b = rotation_coefficients(wx * wx + wy * wy + wz * wz)
     r00 = 1.0 - b * (wy * wy + wz * wz)
     r10 = a * wz + b * wx * wy

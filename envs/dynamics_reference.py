@@ -4,7 +4,9 @@ The same equations, integration method and order of floating-point operations as
 kernels, written as ordinary Python: the oracle the tests compare the kernels with, and the
 baseline of ``bench perf env``. See :mod:`envs.dynamics` for the model and the method.
 States are 7-tuples ``(x, y, h, v, gamma, psi, mu)`` internally; the public functions accept
-any sequence of 7 numbers and return what their numba twins return.
+any sequence of 7 numbers and return what their numba twins return. The carried-frame path of
+the game core (:func:`frame_from_angles`, :func:`frame_law_step`, :func:`angles_from_frame`)
+has its twins here too, so that the ``"python"`` core follows the numba one step for step.
 """
 
 from __future__ import annotations
@@ -99,8 +101,9 @@ def step(state: State, nx: float, nz: float, p: float, dt: float, g: float) -> S
     v_new = v + g * (nx - sg) * dt
 
     wx = p * dt
-    wy = g * (nz - c22) / v_rate * dt
-    wz = g * c21 / v_rate * dt
+    rate_scale = g / v_rate * dt  # off the frame's chain of dependent operations
+    wy = (nz - c22) * rate_scale
+    wz = c21 * rate_scale
     a, b = rotation_coefficients(wx * wx + wy * wy + wz * wz)
     r00 = 1.0 - b * (wy * wy + wz * wz)
     r10 = a * wz + b * wx * wy
@@ -330,8 +333,9 @@ def frame_step(
     state[3] = min(max(v + g * (nx - sg) * dt, v_min), v_max)
 
     wx = p * dt
-    wy = g * (nz - c22) / v_rate * dt
-    wz = g * c21 / v_rate * dt
+    rate_scale = g / v_rate * dt  # off the frame's chain of dependent operations
+    wy = (nz - c22) * rate_scale
+    wz = c21 * rate_scale
     a, b = rotation_coefficients(wx * wx + wy * wy + wz * wz)
     r00 = 1.0 - b * (wy * wy + wz * wz)
     r10 = a * wz + b * wx * wy
@@ -355,20 +359,9 @@ def frame_step(
     )
 
 
-def frame_controls(
-    action: int, v: float, frame: Sequence[float], limits: Sequence[float], g: float = G
-) -> tuple[float, float, float]:
-    """``(n_x, n_z, p)`` read off a velocity frame; as :func:`envs.maneuvers.frame_controls`."""
-    sg = -float(frame[6])
-    cg_sq = float(frame[0]) ** 2 + float(frame[3]) ** 2
-    c22 = float(frame[8])
-    nx = min(max(sg, limits[LIM_NX_MIN]), limits[LIM_NX_MAX])
-    if cg_sq == 0.0:
-        nz = min(max(0.0, limits[LIM_NZ_MIN]), limits[LIM_NZ_MAX])
-    elif c22 == 0.0:
-        nz = limits[LIM_NZ_MAX]
-    else:
-        nz = min(max(cg_sq / c22, limits[LIM_NZ_MIN]), limits[LIM_NZ_MAX])
+def maneuver_setpoints(action: int, limits: Sequence[float]) -> tuple[float, float, float]:
+    """Commanded ``(n_x, n_z, p)``, NaN = trimmed; as :func:`envs.maneuvers.maneuver_setpoints`."""
+    nx = nz = math.nan
     p = 0.0
     if action == STEADY:
         pass
@@ -386,13 +379,56 @@ def frame_controls(
         p = -limits[LIM_P_MAX]
     else:
         raise ValueError(f"maneuver action must be in 0..6, got {action}")
-    if limits[LIM_BANK_HOLD] != 0.0:
-        cg_hold = max(cg_sq, COS_GAMMA_FLOOR_SQ)
-        v_hold = max(v, V_FLOOR)
-        hold = -g * nz * float(frame[7]) * sg / (cg_hold * v_hold)
-        p_max = limits[LIM_P_MAX]
-        p = min(max(p + hold, -p_max), p_max)
     return nx, nz, p
+
+
+def frame_law_controls(
+    nx_set: float,
+    nz_set: float,
+    p_set: float,
+    v: float,
+    frame: Sequence[float],
+    limits: Sequence[float],
+    g: float,
+) -> tuple[float, float, float]:
+    """The law read off a frame; as :func:`envs.maneuvers.frame_law_controls`."""
+    sg = -float(frame[6])
+    cg_sq = float(frame[0]) ** 2 + float(frame[3]) ** 2
+    c22 = float(frame[8])
+    nx = min(max(sg, limits[LIM_NX_MIN]), limits[LIM_NX_MAX]) if math.isnan(nx_set) else nx_set
+    edge = limits[LIM_NZ_MAX] if cg_sq > 0.0 else 0.0  # knife edge (or exactly vertical)
+    ratio = cg_sq / c22 if c22 != 0.0 else edge
+    nz = min(max(ratio, limits[LIM_NZ_MIN]), limits[LIM_NZ_MAX]) if math.isnan(nz_set) else nz_set
+    hold = 0.0
+    if limits[LIM_BANK_HOLD] != 0.0:
+        tilt = float(frame[7]) * sg / max(cg_sq, COS_GAMMA_FLOOR_SQ) * (g / max(v, V_FLOOR))
+        hold = nz * tilt
+    p_max = limits[LIM_P_MAX]
+    p = min(max(p_set - hold, -p_max), p_max)
+    return nx, nz, p
+
+
+def frame_controls(
+    action: int, v: float, frame: Sequence[float], limits: Sequence[float], g: float = G
+) -> tuple[float, float, float]:
+    """``(n_x, n_z, p)`` read off a velocity frame; as :func:`envs.maneuvers.frame_controls`."""
+    nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
+    return frame_law_controls(nx_set, nz_set, p_set, v, frame, limits, g)
+
+
+def frame_law_step(
+    state: MutableSequence[float],
+    frame: MutableSequence[float],
+    nx_set: float,
+    nz_set: float,
+    p_set: float,
+    limits: Sequence[float],
+    dt: float,
+    g: float,
+) -> None:
+    """One step with setpoints on a carried frame; as :func:`envs.maneuvers.frame_law_step`."""
+    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, float(state[3]), frame, limits, g)
+    frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 
 def maneuver_frame_step(
@@ -404,8 +440,8 @@ def maneuver_frame_step(
     g: float,
 ) -> None:
     """One step of ``action`` on a carried frame; as :func:`envs.maneuvers.maneuver_frame_step`."""
-    nx, nz, p = frame_controls(action, float(state[3]), frame, limits, g)
-    frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
+    nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
+    frame_law_step(state, frame, nx_set, nz_set, p_set, limits, dt, g)
 
 
 def _as_tuple(state: Sequence[float]) -> State:

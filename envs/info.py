@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from envs.outcomes import BLUE_WIN, DRAW, ONGOING, RED_WIN
+from envs.outcomes import BLUE_WIN, DRAW, END_REASONS, ONGOING, RED_WIN
 
 RED, BLUE = 0, 1
 # The core's reward terms (``envs.reward.REWARD_TERMS``, kept here so that importing the
@@ -50,6 +50,11 @@ OUTCOME_NAMES: tuple[np.ndarray, np.ndarray] = (
     np.array(_OUTCOME_STR[BLUE]),
 )
 _SIGN = (1.0, -1.0)
+# Rows of the core's output blocks (``envs.core_kernels`` F_* / I_*, kept here so that importing
+# the info layer compiles nothing; a test checks that they agree) and the end-reason names.
+_F_TERMS, _F_RANGE, _F_ATA, _F_AA = 1, 7, 8, 10
+_I_HITS, _I_OUTCOME, _I_REASON = 0, 2, 3
+_END_REASON_STR: tuple[str, ...] = tuple(str(name) for name in END_REASONS)
 
 
 def posture(core: Any, side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -86,6 +91,38 @@ def step_info(
     core: Any, result: Any, index: int, opponent_action: int, side: int = RED
 ) -> dict[str, Any]:
     """The info of round ``index`` after ``core.step`` returned ``result``."""
+    floats = getattr(result, "floats", None)
+    if floats is None:
+        return _step_info_from_views(core, result, index, opponent_action, side)
+    # One conversion per block of the kernel's outputs (layouts F_*, I_* of core_kernels).
+    f = floats[:, index].tolist()
+    i = result.ints[:, index].tolist()
+    health = core.health[index].tolist()
+    other = 1 - side
+    info: dict[str, Any] = {
+        "outcome": _OUTCOME_STR[side][i[_I_OUTCOME]],
+        "end_reason": _END_REASON_STR[i[_I_REASON]],
+        "health": (health[side], health[other]),
+        "hits": (i[_I_HITS + side], i[_I_HITS + other]),
+        "opponent_action": int(opponent_action),
+        "range_m": f[_F_RANGE],
+        "ata_deg": f[_F_ATA + side],
+        "aa_deg": f[_F_AA + side],
+        "time_s": float(core.time_s[index]),
+    }
+    if side == RED:
+        for k, name in enumerate(REWARD_TERMS):
+            info[name] = f[_F_TERMS + k]
+    else:
+        for k, name in enumerate(REWARD_TERMS):
+            info[name] = -f[_F_TERMS + k]
+    return info
+
+
+def _step_info_from_views(
+    core: Any, result: Any, index: int, opponent_action: int, side: int = RED
+) -> dict[str, Any]:
+    """:func:`step_info` from a result that only has the named views."""
     health = core.health[index]
     hits = result.hits[index]
     sign = _SIGN[side]

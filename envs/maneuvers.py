@@ -14,6 +14,11 @@ default config) the roll channel adds the rate ``-g n_z sin(mu) tan(gamma) / v``
 mu' equal to the commanded rate, the total held within the roll-rate limit, so that away from
 the vertical the manoeuvres fly SPEC §2's equations exactly.
 
+Two more forms of the same law: :func:`maneuver_euler_step` fuses it with the Euler step
+(the sines and cosines shared, the numbers unchanged) and :func:`frame_law_step` reads it off
+a carried velocity frame (:mod:`envs.dynamics`) with the action's setpoints taken once per
+decision (:func:`maneuver_setpoints`): the game core's 100 Hz loop.
+
 Limits come as the ``float64`` vector of :meth:`envs.aircraft.AircraftLimits.as_array`, so
 that the game core can call these kernels inside its 100 Hz loop without allocating.
 """
@@ -207,27 +212,14 @@ def maneuver_step(
 
 
 @njit(cache=True, inline="always")
-def frame_controls(
-    action: int, v: float, frame: np.ndarray, limits: np.ndarray, g: float = G
-) -> tuple[float, float, float]:
-    """:func:`maneuver_controls` read off a carried velocity frame (no trigonometry).
+def maneuver_setpoints(action: int, limits: np.ndarray) -> tuple[float, float, float]:
+    """``(n_x, n_z, p)`` that manoeuvre ``action`` commands; NaN marks a trimmed channel.
 
-    With ``C`` the frame (:func:`envs.dynamics.frame_from_angles`): sin(gamma) = -C20,
-    cos(gamma)^2 = C00^2 + C10^2, cos(gamma) cos(mu) = C22, cos(gamma) sin(mu) = C21, so the
-    trim n_z = cos(gamma) / cos(mu) = cos(gamma)^2 / C22 and the bank-hold rate
-    -g n_z sin(mu) tan(gamma) / v = -g n_z C21 sin(gamma) / (cos(gamma)^2 v). The same law
-    as :func:`maneuver_controls`, equal to it up to rounding.
+    ``p`` is the commanded roll rate before the bank-hold term. Computed once per decision,
+    so that the per-step law (:func:`frame_law_controls`) carries no branch on the action.
     """
-    sg = -frame[6]
-    cg_sq = frame[0] * frame[0] + frame[3] * frame[3]
-    c22 = frame[8]
-    nx = _clip(sg, limits[LIM_NX_MIN], limits[LIM_NX_MAX])
-    if cg_sq == 0.0:  # exactly vertical: cos(gamma) / cos(mu) = 0
-        nz = _clip(0.0, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
-    elif c22 == 0.0:  # knife edge: no finite g holds the flight path
-        nz = limits[LIM_NZ_MAX]
-    else:
-        nz = _clip(cg_sq / c22, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
+    nx = math.nan
+    nz = math.nan
     p = 0.0
     if action == STEADY:
         pass
@@ -245,25 +237,82 @@ def frame_controls(
         p = -limits[LIM_P_MAX]
     else:
         raise ValueError("maneuver action must be in 0..6")
-    if limits[LIM_BANK_HOLD] != 0.0:
-        cg_hold = cg_sq if cg_sq > COS_GAMMA_FLOOR_SQ else COS_GAMMA_FLOOR_SQ
-        v_hold = v if v > V_FLOOR else V_FLOOR
-        hold = -g * nz * frame[7] * sg / (cg_hold * v_hold)
-        p = _clip(p + hold, -limits[LIM_P_MAX], limits[LIM_P_MAX])
     return nx, nz, p
+
+
+@njit(cache=True, inline="always")
+def frame_law_controls(
+    nx_set: float,
+    nz_set: float,
+    p_set: float,
+    v: float,
+    frame: np.ndarray,
+    limits: np.ndarray,
+    g: float,
+) -> tuple[float, float, float]:
+    """The manoeuvre law of :func:`maneuver_controls` read off a carried velocity frame.
+
+    ``(nx_set, nz_set, p_set)`` come from :func:`maneuver_setpoints`. With ``C`` the frame
+    (:func:`envs.dynamics.frame_from_angles`): sin(gamma) = -C20, cos(gamma)^2 = C00^2 +
+    C10^2, cos(gamma) cos(mu) = C22 and cos(gamma) sin(mu) = C21, so the trim
+    n_z = cos(gamma) / cos(mu) = cos(gamma)^2 / C22 and the bank-hold rate
+    -g n_z sin(mu) tan(gamma) / v = -g n_z C21 sin(gamma) / (cos(gamma)^2 v): the same law,
+    equal to :func:`maneuver_controls` up to rounding, with no trigonometry.
+    """
+    # Written without branches on the frame (selects only): one step waits on the last.
+    sg = -frame[6]
+    nx = _clip(sg, limits[LIM_NX_MIN], limits[LIM_NX_MAX]) if math.isnan(nx_set) else nx_set
+    cg_sq = frame[0] * frame[0] + frame[3] * frame[3]
+    c22 = frame[8]
+    # C22 = 0: knife edge, no finite g holds the flight path (or exactly vertical: ratio 0)
+    edge = limits[LIM_NZ_MAX] if cg_sq > 0.0 else 0.0
+    ratio = cg_sq / c22 if c22 != 0.0 else edge
+    nz = _clip(ratio, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX]) if math.isnan(nz_set) else nz_set
+    # bank hold: -nz * (C21 sin(gamma) / cos(gamma)^2) * (g / v), the bracket ahead of nz
+    cg_hold = cg_sq if cg_sq > COS_GAMMA_FLOOR_SQ else COS_GAMMA_FLOOR_SQ
+    v_hold = v if v > V_FLOOR else V_FLOOR
+    tilt = frame[7] * sg / cg_hold * (g / v_hold)
+    hold = nz * tilt if limits[LIM_BANK_HOLD] != 0.0 else 0.0
+    p = _clip(p_set - hold, -limits[LIM_P_MAX], limits[LIM_P_MAX])
+    return nx, nz, p
+
+
+@njit(cache=True, inline="always")
+def frame_controls(
+    action: int, v: float, frame: np.ndarray, limits: np.ndarray, g: float = G
+) -> tuple[float, float, float]:
+    """``(n_x, n_z, p)`` of manoeuvre ``action`` read off a carried velocity frame."""
+    nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
+    return frame_law_controls(nx_set, nz_set, p_set, v, frame, limits, g)
+
+
+@njit(cache=True, inline="always")
+def frame_law_step(
+    state: np.ndarray,
+    frame: np.ndarray,
+    nx_set: float,
+    nz_set: float,
+    p_set: float,
+    limits: np.ndarray,
+    dt: float,
+    g: float,
+) -> None:
+    """One physics step of the manoeuvre with setpoints :func:`maneuver_setpoints`.
+
+    Position and speed in ``state`` (speed held within the limits), attitude in ``frame``
+    (:func:`envs.dynamics.frame_step`); ``state``'s angles are not touched.
+    """
+    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, state[V], frame, limits, g)
+    frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 
 @njit(cache=True, inline="always")
 def maneuver_frame_step(
     state: np.ndarray, frame: np.ndarray, action: int, limits: np.ndarray, dt: float, g: float
 ) -> None:
-    """One physics step of manoeuvre ``action`` on a carried velocity frame, in place.
-
-    Position and speed in ``state`` (speed held within the limits), attitude in ``frame``
-    (:func:`envs.dynamics.frame_step`); ``state``'s angles are not touched.
-    """
-    nx, nz, p = frame_controls(action, state[V], frame, limits, g)
-    frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
+    """One physics step of manoeuvre ``action`` on a carried velocity frame, in place."""
+    nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
+    frame_law_step(state, frame, nx_set, nz_set, p_set, limits, dt, g)
 
 
 @njit(cache=True, fastmath=False)

@@ -141,8 +141,9 @@ class ExpertOpponent:
 
     def act(self, core: Any, side: int) -> np.ndarray:
         """Actions for every round (done rounds included; the core ignores them)."""
-        own = np.ascontiguousarray(core.state[:, side], dtype=np.float64)
-        opp = np.ascontiguousarray(core.sensed(side), dtype=np.float64)
+        # views, not copies (the kernel reads strided rows)
+        own = np.asarray(core.state[:, side], dtype=np.float64)
+        opp = np.asarray(core.sensed(side), dtype=np.float64)
         if own.shape[0] != self.n_rounds:
             raise ValueError(
                 f"opponent {self.name!r} was built for {self.n_rounds} rounds, "

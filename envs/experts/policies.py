@@ -6,31 +6,87 @@ slot is never read), a per-round behaviour mode and a per-round RNG state. The l
 experts fly each of the 7 manoeuvres for the 1 s decision with the real manoeuvre control
 law and dynamics on a coarse internal step, then hold trim for 2 s (so that a roll is
 valued by the turn it sets up), fly the opponent straight ahead from its sensed state,
-and pick the manoeuvre with the best advantage score for the current mode.
+and pick the manoeuvre with the best advantage score for the current mode. The prediction
+carries the aircraft's velocity frame (:func:`envs.maneuvers.frame_law_step`), built once per
+decision for all 7 candidates and scored directly (velocity and lift are its columns).
 """
 
 from __future__ import annotations
 
 import math
+import sys
 
 import numba as nb
 import numpy as np
 
+from envs import aircraft, dynamics, geometry, maneuvers, rng
 from envs.aircraft import LIM_HARD_DECK, LIM_NZ_MAX, LIM_P_MAX
-from envs.dynamics import GAMMA, MU, PSI, G, H, V, X, Y
+from envs.dynamics import (
+    FRAME_SIZE,
+    GAMMA,
+    MU,
+    PSI,
+    G,
+    H,
+    V,
+    X,
+    Y,
+    angles_from_frame,
+    frame_from_angles,
+)
+from envs.experts import geometry3d
 from envs.experts import tuning as tn
 from envs.experts.geometry3d import (
-    lift_unit,
     perpendicular_alignment,
     velocity_unit,
 )
 from envs.geometry import angle_between
-from envs.maneuvers import maneuver_step
+from envs.kernel_cache import refresh_stale_caches
+from envs.maneuvers import frame_law_step, maneuver_setpoints
 from envs.rng import next_uniform
 
 # expert kinds (index into EXPERT_NAMES)
 STRAIGHT, RANDOM, PURSUIT_KIND, EVADE_KIND, EXPERT_KIND = range(5)
 N_ACTIONS = 7
+# best_action's scratch: predicted state, its frame, own frame, the opponent's direction and
+# position (no allocation per decision)
+SCRATCH_FRAME = 7
+SCRATCH_OWN_FRAME = SCRATCH_FRAME + 9
+SCRATCH_OPP = SCRATCH_OWN_FRAME + 9
+SCRATCH_SIZE = SCRATCH_OPP + 6
+
+
+@nb.njit(cache=True, inline="always")
+def predict_frame(
+    action: int,
+    own: np.ndarray,
+    own_frame: np.ndarray,
+    limits: np.ndarray,
+    params: np.ndarray,
+    out: np.ndarray,
+    frame: np.ndarray,
+) -> None:
+    """:func:`predict_own` on the carried velocity frame (`own_frame`, built from `own`).
+
+    Position and speed go into `out`, the attitude into `frame`; `out`'s angles are not set.
+    The law is read off the frame (:func:`envs.maneuvers.frame_law_step`): no trigonometry
+    per step beyond the rotation, and the frame is built once for all 7 candidates.
+    """
+    for k in range(out.shape[0]):
+        out[k] = own[k]
+    for k in range(FRAME_SIZE):
+        frame[k] = own_frame[k]
+    steps = max(1, int(round(params[tn.P_LOOK_S] / params[tn.P_SUB_DT])))
+    dt = params[tn.P_LOOK_S] / steps
+    nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
+    for _ in range(steps):
+        frame_law_step(out, frame, nx_set, nz_set, p_set, limits, dt, G)
+    hold_steps = int(round(params[tn.P_HOLD_S] / params[tn.P_HOLD_DT]))
+    if hold_steps > 0:
+        hold_dt = params[tn.P_HOLD_S] / hold_steps
+        nx_set, nz_set, p_set = maneuver_setpoints(0, limits)
+        for _ in range(hold_steps):
+            frame_law_step(out, frame, nx_set, nz_set, p_set, limits, hold_dt, G)
 
 
 @nb.njit(cache=True)
@@ -38,13 +94,11 @@ def predict_own(
     action: int, own: np.ndarray, limits: np.ndarray, params: np.ndarray, out: np.ndarray
 ) -> None:
     """Fly `action` for the decision period, then hold trim, on a coarse step, into `out`."""
-    out[:] = own
-    steps = max(1, int(round(params[tn.P_LOOK_S] / params[tn.P_SUB_DT])))
-    for _ in range(steps):
-        maneuver_step(out, action, limits, params[tn.P_LOOK_S] / steps, G)
-    hold_steps = int(round(params[tn.P_HOLD_S] / params[tn.P_HOLD_DT]))
-    for _ in range(hold_steps):
-        maneuver_step(out, 0, limits, params[tn.P_HOLD_S] / hold_steps, G)
+    own_frame = np.empty(FRAME_SIZE)
+    frame = np.empty(FRAME_SIZE)
+    frame_from_angles(own[GAMMA], own[PSI], own[MU], own_frame)
+    predict_frame(action, own, own_frame, limits, params, out, frame)
+    angles_from_frame(frame, out)
 
 
 @nb.njit(cache=True)
@@ -64,14 +118,32 @@ def recovery_altitude(own: np.ndarray, limits: np.ndarray, reaction_s: float) ->
     return own[H] + straight - radius * (1.0 - math.cos(gamma))
 
 
-@nb.njit(cache=True)
-def advantage_score(
-    w: np.ndarray, own: np.ndarray, opp_pos: np.ndarray, opp_dir: np.ndarray,
+@nb.njit(cache=True, inline="always")
+def recovery_altitude_frame(
+    own: np.ndarray, frame: np.ndarray, limits: np.ndarray, reaction_s: float
+) -> float:
+    """:func:`recovery_altitude` with the attitude read off the velocity frame."""
+    sg = -frame[6]
+    if sg >= 0.0:
+        return own[H]
+    v = own[V]
+    cg = math.sqrt(frame[0] * frame[0] + frame[3] * frame[3])
+    roll_s = abs(math.atan2(frame[7], frame[8])) / limits[LIM_P_MAX]
+    straight = v * sg * (reaction_s + roll_s)
+    radius = v * v / (G * max(limits[LIM_NZ_MAX] - 1.0, 0.5))
+    return own[H] + straight - radius * (1.0 - cg)
+
+
+@nb.njit(cache=True, inline="always")
+def advantage_score_frame(
+    w: np.ndarray, own: np.ndarray,
+    frame: np.ndarray, opp_pos: np.ndarray, opp_dir: np.ndarray,
     opp_speed: float, v_des: float, params: np.ndarray, limits: np.ndarray,
 ) -> float:
-    """Weighted advantage of `own` against an opponent at `opp_pos` flying along `opp_dir`."""
-    ex, ey, eh = velocity_unit(own[GAMMA], own[PSI])
-    lx, ly, lh = lift_unit(own[GAMMA], own[PSI], own[MU])
+    """:func:`advantage_score` of an aircraft whose attitude is the velocity `frame`."""
+    # velocity: the frame's first column; lift: minus its third (north-east-down -> up)
+    ex, ey, eh = frame[0], frame[3], -frame[6]
+    lx, ly, lh = -frame[2], -frame[5], frame[8]
     bx, by, bh = opp_dir[0], opp_dir[1], opp_dir[2]
     dx, dy, dh = opp_pos[0] - own[X], opp_pos[1] - own[Y], opp_pos[2] - own[H]
     d = math.sqrt(dx * dx + dy * dy + dh * dh)
@@ -108,13 +180,24 @@ def advantage_score(
         score -= w[tn.T_CLOSURE] * abs(closure - wanted) / 100.0
     if v_des > 0.0:
         score -= w[tn.T_ENERGY] * abs(v - v_des) / 100.0
-    h_low = recovery_altitude(own, limits, params[tn.P_REACTION_S])
+    h_low = recovery_altitude_frame(own, frame, limits, params[tn.P_REACTION_S])
     soft = limits[LIM_HARD_DECK] + params[tn.P_SOFT_FLOOR]
     score -= w[tn.T_FLOOR] * max(0.0, soft - h_low) / 1000.0
     if w[tn.T_UP] != 0.0:
         up = perpendicular_alignment(lx, ly, lh, ex, ey, eh, 0.0, 0.0, 1.0)
-        score += w[tn.T_UP] * (math.sin(own[GAMMA]) + 0.5 * up)
+        score += w[tn.T_UP] * (eh + 0.5 * up)
     return score
+
+
+@nb.njit(cache=True)
+def advantage_score(
+    w: np.ndarray, own: np.ndarray, opp_pos: np.ndarray, opp_dir: np.ndarray,
+    opp_speed: float, v_des: float, params: np.ndarray, limits: np.ndarray,
+) -> float:
+    """Weighted advantage of `own` against an opponent at `opp_pos` flying along `opp_dir`."""
+    frame = np.empty(FRAME_SIZE)
+    frame_from_angles(own[GAMMA], own[PSI], own[MU], frame)
+    return advantage_score_frame(w, own, frame, opp_pos, opp_dir, opp_speed, v_des, params, limits)
 
 
 @nb.njit(cache=True)
@@ -125,18 +208,27 @@ def best_action(
     """Argmax over the 7 manoeuvres of the look-ahead score (ties go to the lower index)."""
     t = params[tn.P_OPP_HORIZON_S]
     bx, by, bh = velocity_unit(opp[GAMMA], opp[PSI])
-    opp_dir = np.array((bx, by, bh))
-    opp_pos = np.array((opp[X] + bx * opp[V] * t, opp[Y] + by * opp[V] * t,
-                        opp[H] + bh * opp[V] * t))
+    opp_dir = scratch[SCRATCH_OPP : SCRATCH_OPP + 3]
+    opp_dir[0], opp_dir[1], opp_dir[2] = bx, by, bh
+    opp_pos = scratch[SCRATCH_OPP + 3 : SCRATCH_OPP + 6]
+    opp_pos[0] = opp[X] + bx * opp[V] * t
+    opp_pos[1] = opp[Y] + by * opp[V] * t
+    opp_pos[2] = opp[H] + bh * opp[V] * t
     dx, dy, dh = opp[X] - own[X], opp[Y] - own[Y], opp[H] - own[H]
     ex, ey, eh = velocity_unit(own[GAMMA], own[PSI])
     dash = (dx * dx + dy * dy + dh * dh > params[tn.P_DASH_RANGE] ** 2
             and angle_between(ex, ey, eh, dx, dy, dh) < params[tn.P_DASH_ATA])
     v_des = w[tn.C_V_DASH] if dash else w[tn.C_V_TURN]
     best, best_score = 0, -np.inf
+    own_frame = scratch[SCRATCH_OWN_FRAME : SCRATCH_OWN_FRAME + FRAME_SIZE]
+    frame = scratch[SCRATCH_FRAME : SCRATCH_FRAME + FRAME_SIZE]
+    predicted = scratch[:SCRATCH_FRAME]
+    frame_from_angles(own[GAMMA], own[PSI], own[MU], own_frame)
     for a in range(N_ACTIONS):
-        predict_own(a, own, limits, params, scratch)
-        s = advantage_score(w, scratch, opp_pos, opp_dir, opp[V], v_des, params, limits)
+        predict_frame(a, own, own_frame, limits, params, predicted, frame)
+        s = advantage_score_frame(
+            w, predicted, frame, opp_pos, opp_dir, opp[V], v_des, params, limits
+        )
         if s > best_score:
             best, best_score = a, s
     return best
@@ -186,7 +278,7 @@ def decide_batch(
     table: np.ndarray, params: np.ndarray, limits: np.ndarray, out: np.ndarray,
 ) -> None:
     """One decision for each of the N rounds: `out[i]` in 0..6; updates `modes` and RNG."""
-    scratch = np.empty(own.shape[1])
+    scratch = np.empty(SCRATCH_SIZE)
     for i in range(own.shape[0]):
         if kind == STRAIGHT:
             out[i] = 0
@@ -198,3 +290,12 @@ def decide_batch(
             mode = next_mode(kind, modes[i], own[i], opp[i], params, limits)
             modes[i] = mode
             out[i] = best_action(table[mode], own[i], opp[i], limits, params, scratch)
+
+
+# The look-ahead inlines the dynamics and the manoeuvre law: drop cached machine code when
+# any source it is built from changed (see envs.kernel_cache).
+refresh_stale_caches(
+    "experts",
+    (sys.modules[__name__],),
+    (sys.modules[__name__], geometry3d, tn, dynamics, maneuvers, geometry, rng, aircraft),
+)
