@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.report_file import update_section
+
 COLUMNS = ("benchmark", "value", "baseline", "ratio", "goal", "note")
 
 
@@ -94,8 +96,8 @@ def run(args: argparse.Namespace) -> int:
     header = _header(args)
     _print_rich(header, rows)
     if args.markdown is not None:
-        args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(_markdown(header, rows))
+        update_section(args.markdown, "bench perf algos", _markdown(header, rows),
+                       title="Performance")
         print(f"written {args.markdown}")
     return 0
 
@@ -287,7 +289,7 @@ def _print_rich(header: list[str], rows: list[Row]) -> None:
 
 def _markdown(header: list[str], rows: list[Row]) -> str:
     lines = [
-        "# bench perf algos",
+        "## Solver, LSTM and replay buffer (`bench perf algos`)",
         "",
         "Solver: `algos.minimax.solve_matrix_games` on one batch of random games, median of",
         "`--repeats` calls, against scipy's HiGHS called once per game on the same games.",

@@ -27,12 +27,24 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from benchmark.report_file import update_section
+
 if TYPE_CHECKING:
     import gymnasium as gym
     from gymnasium.vector import VectorEnv
 
 WARMUP_DECISIONS = 50
 BREAKDOWN_REPEATS = 3
+# The throughput goals: setting -> (minimum decisions/s, minimum ratio to the reference).
+GOALS: dict[str, tuple[float, float | None]] = {"(a)": (20_000.0, 100.0), "(b)": (100_000.0, None)}
+REPORT_PREFACE = (
+    "Decisions per second of the public environment APIs, each beside the plain-Python "
+    "reference core (`DogfightCore(backend=\"python\")`) playing the same rounds (same seeds, "
+    "same random red actions) in the same run. The opponent's decisions are compiled in both "
+    "columns (the experts have no Python twin), which makes the ratio conservative. JIT "
+    "compilation is excluded by a warm-up. One decision = 1 s of game time = 100 physics "
+    "steps of each aircraft."
+)
 
 
 @dataclass(frozen=True)
@@ -88,8 +100,9 @@ def run(args: argparse.Namespace) -> int:
     report = format_report(results, breakdown, args)
     print(report)
     if args.markdown is not None:
-        args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(report + "\n")
+        section = f"## Environment throughput (`bench perf env`)\n\n{REPORT_PREFACE}\n\n{report}"
+        update_section(args.markdown, "bench perf env", section, title="Performance")
+        print(f"written {args.markdown}")
     return 0
 
 
@@ -268,6 +281,17 @@ def format_report(results: list[Measurement], breakdown: dict[str, float],
               "the env rows are the whole decision: opponent, core, observation, info):",
               "", "| layer | microseconds / decision |", "|---|---:|"]
     lines += [f"| {name} | {value:.1f} |" for name, value in breakdown.items()]
+    lines += ["", "| goal | target | measured | met |", "|---|---|---|---|"]
+    for setting, pair in by_setting.items():
+        goal = GOALS.get(setting.split()[0])
+        if goal is None:
+            continue
+        rate, ratio = pair["numba"].rate, pair["numba"].rate / pair["python"].rate
+        min_rate, min_ratio = goal
+        target = f">= {min_rate:,.0f}/s" + (f" and >= {min_ratio:.0f}x" if min_ratio else "")
+        met = rate >= min_rate and (min_ratio is None or ratio >= min_ratio)
+        lines.append(f"| {setting} | {target} | {rate:,.0f}/s, {ratio:,.0f}x | "
+                     f"{'yes' if met else 'no'} |")
     command = (f"bench perf env --scenario {args.scenario} --opponent {args.opponent} "
                f"--rounds {args.rounds} --seconds {args.seconds} --seed {args.seed}")
     if args.decisions is not None:

@@ -1,0 +1,46 @@
+"""Report sections: each command refreshes its own block and never truncates the file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from benchmark.report_file import update_section, write_atomic
+
+
+def test_sections_are_replaced_in_place_and_others_kept(tmp_path: Path) -> None:
+    report = tmp_path / "perf.md"
+    update_section(report, "perf env", "## Env\n\nold env", title="Performance")
+    update_section(report, "perf algos", "## Algos\n\nalgos figures", title="Performance")
+    update_section(report, "perf env", "## Env\n\nnew env", title="Performance")
+    text = report.read_text()
+    assert text.startswith("# Performance\n")
+    assert "old env" not in text
+    assert text.count("new env") == 1 and text.count("algos figures") == 1
+    assert text.index("new env") < text.index("algos figures")  # order of first writing kept
+
+
+def test_text_outside_the_sections_survives(tmp_path: Path) -> None:
+    report = tmp_path / "perf.md"
+    report.write_text("# Performance\n\nHand-written preface.\n")
+    update_section(report, "perf env", "figures", title="ignored")
+    update_section(report, "perf env", "figures 2", title="ignored")
+    text = report.read_text()
+    assert "Hand-written preface." in text and "figures 2" in text and "ignored" not in text
+
+
+def test_a_failed_write_leaves_the_old_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    report = tmp_path / "report.md"
+    write_atomic(report, "complete old report\n")
+
+    def broken_replace(*_: object) -> None:
+        raise OSError("disk full")
+
+    monkeypatch.setattr("benchmark.report_file.os.replace", broken_replace)
+    with pytest.raises(OSError):
+        write_atomic(report, "half")
+    assert report.read_text() == "complete old report\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["report.md"]  # no temporary left behind
