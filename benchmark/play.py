@@ -137,56 +137,6 @@ def resolve_scenario(name_or_path: str, weapon_zone: str | None = None) -> Scena
     return apply_overrides(scenario, {"weapon_zone.active": weapon_zone})
 
 
-class _Recorder:
-    """Collects one round's frames (one per decision) and events for a Tacview file."""
-
-    def __init__(self, core: Any, index: int) -> None:
-        self.core, self.index = core, index
-        self.times: list[float] = []
-        self.states: list[np.ndarray] = []
-        self.health: list[np.ndarray] = []
-        self.events: list[tuple[float, str, int, int]] = []
-        self.finished = False
-        self.frame()
-
-    def frame(self) -> None:
-        i = self.index
-        self.times.append(float(self.core.time_s[i]))
-        self.states.append(self.core.state[i].copy())
-        self.health.append(self.core.health[i].copy())
-
-    def after_step(self, hits: np.ndarray) -> None:
-        if self.finished:
-            return
-        i = self.index
-        self.frame()
-        last_hit = self.core.last_hit_time_s[i]
-        for side in (RED, BLUE):
-            if hits[i, side] > 0:
-                self.events.append((float(last_hit[side]), "hit", side, 1 - side))
-        if self.core.done[i]:
-            self.finished = True
-            outcome, reason = int(self.core.outcome[i]), int(self.core.end_reason[i])
-            if outcome in (RED_WIN, BLUE_WIN):
-                winner = RED if outcome == RED_WIN else BLUE
-                if reason == REASON_KILL:
-                    t = float(last_hit[winner])
-                    self.events = [e for e in self.events if not (e[0] == t and e[1] == "hit")]
-                    self.events.append((t, "kill", winner, 1 - winner))
-                elif reason == REASON_CRASH:
-                    self.events.append((self.times[-1], "crash", -1, 1 - winner))
-
-    def record(self) -> Any:
-        from envs.tacview import RoundRecord
-
-        return RoundRecord(
-            times=np.array(self.times),
-            states=np.stack(self.states),
-            health=np.stack(self.health),
-            events=self.events,
-        )
-
-
 def play_match(
     scenario: Scenario | str,
     red: Any = "expert",
@@ -196,9 +146,15 @@ def play_match(
     weapon_zone: str | None = None,
     record_round: int | None = None,
     backend: str = "numba",
+    record_rate_hz: float = 10.0,
 ) -> MatchResult:
-    """Play ``rounds`` rounds at once; red and blue are expert names or callables."""
+    """Play ``rounds`` rounds at once; red and blue are expert names or callables.
+
+    ``record_round`` keeps that round as a Tacview record at ``record_rate_hz`` frames per
+    second (``envs.round_recorder``).
+    """
     from envs.core import DogfightCore
+    from envs.round_recorder import RoundRecorder
 
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
@@ -216,13 +172,16 @@ def play_match(
                make_opponent(blue, rounds, seed, stream=BLUE)]
     for player in players:
         player.reset(seeds=seeds)
-    recorder = _Recorder(core, record_round) if record_round is not None else None
+    recorder = (
+        RoundRecorder(core, record_round, record_rate_hz) if record_round is not None else None
+    )
     hits = np.zeros((rounds, 2), dtype=np.int64)
     while not core.done.all():
-        result = core.step(players[RED].act(core, RED), players[BLUE].act(core, BLUE))
+        red_action, blue_action = players[RED].act(core, RED), players[BLUE].act(core, BLUE)
+        result = core.step(red_action, blue_action)
         hits += result.hits
         if recorder is not None:
-            recorder.after_step(result.hits)
+            recorder.add(result, red_action, blue_action)
     return MatchResult(
         scenario=scenario.name,
         red=_label(red),
@@ -396,6 +355,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend", default="numba", choices=("numba", "python"))
     parser.add_argument("--acmi", default=None, help="write one round as a Tacview ACMI file")
     parser.add_argument("--acmi-round", type=int, default=0, help="which round --acmi writes")
+    parser.add_argument("--acmi-rate", type=float, default=10.0,
+                        help="frames per second --acmi writes (default 10; 1 = one per decision)")
     parser.add_argument("--json", default=None,
                         help="also write the summary as JSON to this path ('-' for stdout)")
     parser.add_argument("--report", default=None,
@@ -424,9 +385,19 @@ def run(args: argparse.Namespace) -> int:
     except ScenarioError as error:
         print(f"bench play: {error}", file=sys.stderr)
         return 2
+    if args.acmi:
+        from envs.round_recorder import steps_per_frame
+
+        timing = scenario.timing
+        try:
+            steps_per_frame(args.acmi_rate, timing.physics_dt_s, timing.physics_steps_per_decision)
+        except ValueError as error:
+            print(f"bench play: --acmi-rate: {error}", file=sys.stderr)
+            return 2
     result = play_match(
         scenario, args.red, args.blue, args.rounds, args.seed,
         record_round=args.acmi_round if args.acmi else None, backend=args.backend,
+        record_rate_hz=args.acmi_rate,
     )
     if args.json == "-":
         print(json.dumps(result.summary(), indent=2))

@@ -149,11 +149,16 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
     |            |                         |            | callable `f(obs_14) -> action`    |
     | `backend`  | `"numba"` / `"python"`  | `"numba"`  | core (`python`: the reference)    |
     | `record`   | bool                    | `False`    | keep the round for `round_record` |
+    | `record_rate_hz` | float             | `10.0`     | frames per second it keeps        |
+    | `render_mode` | `None` / `"rgb_array"` | `None`   | `render()` draws the round so far |
 
     Expert names: ``expert`` (all-round), ``pursuit``, ``evade``, ``straight``, ``random``.
+    ``render_mode="rgb_array"`` records the round (as ``record=True``) and ``render()``
+    returns it drawn in 3-D (``envs.render.render_round``); the drawing happens in
+    ``render()`` only, so ``step`` pays for the recording alone.
     """
 
-    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 1}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 1}
 
     def __init__(
         self,
@@ -162,23 +167,32 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
         backend: str = "numba",
         record: bool = False,
         render_mode: str | None = None,
+        record_rate_hz: float = 10.0,
     ) -> None:
         from envs.core import DogfightCore
         from envs.experts import make_opponent
 
-        if render_mode is not None:
-            raise ValueError(f"render_mode: no rendering is implemented (allowed: None), got "
-                             f"{render_mode!r}; export rounds with round_record() instead")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(
+                f"render_mode: allowed None or {self.metadata['render_modes']}, got "
+                f"{render_mode!r}"
+            )
         self.render_mode = render_mode
         self.scenario = resolve_scenario(scenario)
         self.core = DogfightCore(self.scenario, n_rounds=1, backend=backend)
         self.opponent = make_opponent(opponent, 1, seed=0)
-        self.record = record
+        self.record = record or render_mode == "rgb_array"
+        self.record_rate_hz = record_rate_hz
+        if self.record:
+            from envs.round_recorder import steps_per_frame
+
+            core = self.core  # a bad rate fails here, not at reset
+            steps_per_frame(record_rate_hz, core.physics_dt_s, core.physics_steps_per_decision)
         self.observation_space = observation_space()
         self.action_space = spaces.Discrete(N_ACTIONS)
         self._red_action = np.zeros(1, dtype=np.int64)
         self._round_seed: int | None = None
-        self._recorder: RoundRecorder | None = None
+        self._recorder: Any = None  # an envs.round_recorder.RoundRecorder while recording
 
     # -- gymnasium API -------------------------------------------------------------------
     def reset(
@@ -199,7 +213,7 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
         result = self.core.step(self._red_action, blue_action)
         info = step_info(self.core, result, 0, int(blue_action[0]), RED)
         if self._recorder is not None:
-            self._recorder.add_step(self.core, info)
+            self._recorder.add(result, self._red_action, blue_action)
         terminated, truncated = result.flags[:, 0].tolist()
         return self._observe(), float(result.floats[F_REWARD, 0]), terminated, truncated, info
 
@@ -209,7 +223,10 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
         self._round_seed = round_seed
         self.core.reset(seeds=[round_seed])
         self.opponent.reset(np.ones(1, dtype=bool), seeds=[round_seed])
-        self._recorder = RoundRecorder(self.core) if self.record else None
+        if self.record:
+            from envs.round_recorder import RoundRecorder
+
+            self._recorder = RoundRecorder(self.core, frame_rate_hz=self.record_rate_hz)
 
     def _observe(self) -> np.ndarray:
         return self.core.observation(RED)[0]
@@ -220,49 +237,14 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
             raise RuntimeError(
                 "round_record() needs the env built with record=True and reset at least once"
             )
-        return self._recorder.round_record()
+        return self._recorder.record()
 
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """The round so far drawn as an ``(H, W, 3)`` uint8 image (``render_mode="rgb_array"``)."""
+        if self.render_mode is None:
+            return None
+        if self._recorder is None:
+            raise gym.error.ResetNeeded("call reset() before render()")
+        from envs.render import render_round
 
-class RoundRecorder:
-    """Keeps one round at decision rate (1 Hz) with its hits, kills and crashes.
-
-    Frames are the true states after each decision (the core exposes no physics-step
-    trace); a hit is dated by the core's time of the side's latest hit, a kill or a crash
-    by the end of the round.
-    """
-
-    def __init__(self, core: Any) -> None:
-        self.times = [float(core.time_s[0])]
-        self.states = [core.state[0].copy()]
-        self.health = [core.health[0].copy()]
-        self.events: list[tuple[float, str, int, int]] = []
-
-    def add_step(self, core: Any, info: dict[str, Any]) -> None:
-        time_s = float(core.time_s[0])
-        self.times.append(time_s)
-        self.states.append(core.state[0].copy())
-        self.health.append(core.health[0].copy())
-        last_hit = core.last_hit_time_s[0]
-        for shooter in (RED, BLUE):
-            for _ in range(info["hits"][shooter]):
-                self.events.append((float(last_hit[shooter]), "hit", shooter, 1 - shooter))
-        if info["outcome"] == "ongoing":
-            return
-        lost = {"win": [BLUE], "loss": [RED], "draw": []}[info["outcome"]]
-        if info["end_reason"] in ("both_crashed", "mutual_kill"):
-            lost = [RED, BLUE]
-        for target in lost:
-            if core.health[0, target] <= 0:
-                self.events.append((time_s, "kill", 1 - target, target))
-            else:
-                self.events.append((time_s, "crash", -1, target))
-
-    def round_record(self) -> Any:
-        from envs.tacview import RoundEvent, RoundRecord
-
-        return RoundRecord(
-            times=np.array(self.times),
-            states=np.stack(self.states),
-            health=np.stack(self.health),
-            events=[RoundEvent(*event) for event in self.events],
-        )
+        return render_round(self._recorder.record())

@@ -196,7 +196,9 @@ def test_recorded_round_exports_to_tacview(tmp_path: Any) -> None:
     env = gym.make("TZSG3D-v0", scenario=tail_chase(), opponent="straight", record=True)
     steps = play(env, [0] * 60, seed=0)
     record = env.unwrapped.round_record()
-    assert record.states.shape == (len(steps), 2, 7)
+    decision_times = [step[4]["time_s"] for step in steps]
+    assert record.states.shape == (10 * (len(steps) - 1) + 1, 2, 7)  # 10 frames per second
+    np.testing.assert_array_equal(record.times[::10], decision_times)
     assert record.times[0] == 0.0 and record.times[-1] == steps[-1][4]["time_s"]
     kinds = [(event.kind, event.shooter, event.target) for event in record.events]
     assert kinds == [("hit", 0, 1)] * 3 + [("kill", 0, 1)]

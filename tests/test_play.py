@@ -45,8 +45,9 @@ def test_acmi_round_is_parseable(tmp_path: Path) -> None:
     played = play_match("fig9a", "expert", "straight", rounds=2, seed=0, record_round=1)
     assert record.times[-1] == pytest.approx(played.length_s[1], abs=1e-3)
     kinds = [event.kind for event in played.record.events]
-    if played.end_reason[1] == REASON_KILL:
-        assert kinds[-1] == "kill" and kinds.count("hit") == 2  # 3 health: 2 hits, then a kill
+    if played.end_reason[1] == REASON_KILL:  # 3 health: 3 hits, the kill at the third's time
+        assert kinds[-1] == "kill" and kinds.count("hit") == 3
+        assert played.record.events[-1].t == played.record.events[-2].t
 
 
 def test_same_seed_same_result() -> None:
