@@ -16,8 +16,13 @@ test: $(STAMP)
 	$(PY) -m ruff check envs algos benchmark tests
 	$(PY) -m pytest -n 2 --dist loadgroup
 
+# Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
+ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
+
 reproduce: $(STAMP)
-	$(VENV)/bin/bench play --scenario fig9c --red expert --blue pursuit --rounds 100
+	$(VENV)/bin/bench play --report reports/experts.md --rounds 100 --seed 0
+	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md
+	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
 lint: $(STAMP)
 	$(PY) -m ruff check envs algos benchmark tests

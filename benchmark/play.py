@@ -23,11 +23,11 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from benchmark.report_file import write_atomic
 from envs.experts import EXPERT_NAMES, make_opponent
 from envs.outcomes import (
     BLUE_WIN,
@@ -372,8 +372,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.report:
         text = build_report(args.rounds, args.seed)
-        Path(args.report).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.report).write_text(text)
+        write_atomic(args.report, text)
         print(f"wrote {args.report}")
         return 0
     if args.acmi and not 0 <= args.acmi_round < args.rounds:
@@ -404,7 +403,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         render_match(result)
         if args.json:
-            Path(args.json).write_text(json.dumps(result.summary(), indent=2) + "\n")
+            write_atomic(args.json, json.dumps(result.summary(), indent=2) + "\n")
     if args.acmi:
         from envs.tacview import write_acmi
 
