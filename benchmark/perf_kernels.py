@@ -22,7 +22,6 @@ from envs.dynamics import frame_from_angles as build_frame
 from envs.maneuvers import (
     frame_law_step,
     maneuver_controls,
-    maneuver_euler_step,
     maneuver_setpoints,
 )
 
@@ -34,15 +33,6 @@ def _unfused(state: np.ndarray, limits: np.ndarray, decisions: int) -> float:
         for _ in range(100):
             nx, nz, p = maneuver_controls(action, state, limits, G)
             euler_step_limited(state, nx, nz, p, DT, G, limits[LIM_V_MIN], limits[LIM_V_MAX])
-    return state[0]
-
-
-@njit(cache=True)
-def _fused(state: np.ndarray, limits: np.ndarray, decisions: int) -> float:
-    for k in range(decisions):
-        action = k % 7
-        for _ in range(100):
-            maneuver_euler_step(state, action, limits, DT, G)
     return state[0]
 
 
@@ -61,7 +51,6 @@ def _carried(state: np.ndarray, limits: np.ndarray, decisions: int) -> float:
 
 PATHS = {
     "maneuver_controls + euler_step_limited": _unfused,
-    "maneuver_euler_step (fused)": _fused,
     "frame_law_step (carried frame)": _carried,
 }
 

@@ -39,8 +39,8 @@ game flies SPEC's mu' = p away from the vertical and stays finite through it.
 Rodrigues' coefficients ``sin(t)/t`` and ``(1 - cos t)/t^2`` use their Taylor series for the
 small rotation of a 100 Hz step (:func:`rotation_coefficients`). Inside a decision the game
 carries the frame ``C`` itself from step to step (:func:`frame_step`, with
-:func:`frame_from_angles` and :func:`angles_from_frame` at the ends): the same operations as
-:func:`euler_step` without the angle round trip, so one step of either gives the same numbers.
+:func:`frame_from_angles` and :func:`angles_from_frame` at the ends); :func:`euler_step` is
+that step with the angle round trip, so one step of either gives the same numbers.
 
 Speed: the model has no drag, so full n_x would accelerate without end.
 :func:`euler_step_limited` holds the speed inside ``[v_min, v_max]`` after every step
@@ -111,96 +111,6 @@ def rotation_coefficients(theta_sq: float) -> tuple[float, float]:
     theta = math.sqrt(theta_sq)
     half_sin = math.sin(0.5 * theta)
     return math.sin(theta) / theta, 2.0 * half_sin * half_sin / theta_sq
-
-
-@njit(cache=True, inline="always")
-def _step_with_trig(
-    state: np.ndarray,
-    nx: float,
-    nz: float,
-    p: float,
-    dt: float,
-    g: float,
-    cg: float,
-    sg: float,
-    cp: float,
-    sp: float,
-    cm: float,
-    sm: float,
-) -> None:
-    """:func:`euler_step` given the sines and cosines of the state's three angles."""
-    v = state[V]
-    psi = state[PSI]
-    v_rate = v if v > V_FLOOR else V_FLOOR
-
-    # Velocity frame C = Rz(psi) Ry(gamma) Rx(mu), wind axes -> north-east-down.
-    c00 = cp * cg
-    c01 = cp * sg * sm - sp * cm
-    c02 = cp * sg * cm + sp * sm
-    c10 = sp * cg
-    c11 = sp * sg * sm + cp * cm
-    c12 = sp * sg * cm - cp * sm
-    c20 = -sg
-    c21 = cg * sm
-    c22 = cg * cm
-
-    # 1. Position and speed: forward Euler (the velocity direction is C's first column).
-    state[X] = state[X] + v * c00 * dt
-    state[Y] = state[Y] + v * c10 * dt
-    state[H] = state[H] + v * sg * dt
-    state[V] = v + g * (nx - sg) * dt
-
-    # 2. Rotation vector of the velocity frame over the step (body axes: roll, pitch, yaw).
-    wx = p * dt
-    rate_scale = g / v_rate * dt  # off the frame's chain of dependent operations
-    wy = (nz - c22) * rate_scale
-    wz = c21 * rate_scale
-    a, b = rotation_coefficients(wx * wx + wy * wy + wz * wz)
-    # Rodrigues: R = I + a W + b W^2 with W = [w]x; only the entries used below.
-    r00 = 1.0 - b * (wy * wy + wz * wz)
-    r10 = a * wz + b * wx * wy
-    r20 = -a * wy + b * wx * wz
-    r01 = -a * wz + b * wx * wy
-    r11 = 1.0 - b * (wx * wx + wz * wz)
-    r21 = a * wx + b * wy * wz
-    r02 = a * wy + b * wx * wz
-    r12 = -a * wx + b * wy * wz
-    r22 = 1.0 - b * (wx * wx + wy * wy)
-
-    # New frame N = C R: the entries that carry gamma, psi and mu.
-    n00 = c00 * r00 + c01 * r10 + c02 * r20
-    n10 = c10 * r00 + c11 * r10 + c12 * r20
-    n20 = c20 * r00 + c21 * r10 + c22 * r20
-    n21 = c20 * r01 + c21 * r11 + c22 * r21
-    n22 = c20 * r02 + c21 * r12 + c22 * r22
-
-    # 3. Back to angles.
-    horizontal = math.sqrt(n00 * n00 + n10 * n10)
-    state[GAMMA] = math.atan2(-n20, horizontal)
-    if horizontal > GIMBAL_EPS:
-        state[PSI] = wrap_angle(math.atan2(n10, n00))
-        state[MU] = wrap_angle(math.atan2(n21, n22))
-    else:
-        # Vertical: only mu - psi (nose up) or mu + psi (nose down) is defined; keep psi.
-        n01 = c00 * r01 + c01 * r11 + c02 * r21
-        n11 = c10 * r01 + c11 * r11 + c12 * r21
-        state[PSI] = wrap_angle(psi)
-        if n20 < 0.0:
-            state[MU] = wrap_angle(math.atan2(n01, n11) + psi)
-        else:
-            state[MU] = wrap_angle(math.atan2(-n01, n11) - psi)
-
-
-@njit(cache=True, fastmath=False)
-def euler_step(state: np.ndarray, nx: float, nz: float, p: float, dt: float, g: float) -> None:
-    """Advance ``state`` (float64[7]) in place by one step of length ``dt`` (see module doc)."""
-    gamma = state[GAMMA]
-    psi = state[PSI]
-    mu = state[MU]
-    _step_with_trig(
-        state, nx, nz, p, dt, g,
-        math.cos(gamma), math.sin(gamma), math.cos(psi), math.sin(psi), math.cos(mu), math.sin(mu),
-    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------
@@ -319,6 +229,19 @@ def frame_step(
     frame[6] = c20 * r00 + c21 * r10 + c22 * r20
     frame[7] = c20 * r01 + c21 * r11 + c22 * r21
     frame[8] = c20 * r02 + c21 * r12 + c22 * r22
+
+
+@njit(cache=True, fastmath=False)
+def euler_step(state: np.ndarray, nx: float, nz: float, p: float, dt: float, g: float) -> None:
+    """Advance ``state`` (float64[7]) in place by one step of length ``dt`` (see module doc).
+
+    The frame of the state's angles takes one :func:`frame_step` (speed unbounded) and the
+    angles are read back: the single implementation of the step, also the game's.
+    """
+    frame = np.empty(FRAME_SIZE)
+    frame_from_angles(state[GAMMA], state[PSI], state[MU], frame)
+    frame_step(state, frame, nx, nz, p, dt, g, -math.inf, math.inf)
+    angles_from_frame(frame, state)
 
 
 @njit(cache=True, fastmath=False)

@@ -254,14 +254,14 @@ def fly(
     return np.array(current, dtype=np.float64)
 
 
-def maneuver_euler_step(
+def maneuver_step(
     state: MutableSequence[float],
     action: int,
     limits: Sequence[float],
     dt: float = DT,
     g: float = G,
 ) -> None:
-    """One step of manoeuvre ``action`` in place; as :func:`envs.maneuvers.maneuver_euler_step`."""
+    """One step of manoeuvre ``action`` in place; as :func:`envs.maneuvers.maneuver_step`."""
     current = _as_tuple(state)
     nx, nz, p = maneuver_controls(action, current, limits, g)
     state[:] = clamp_speed(step(current, nx, nz, p, dt, g), limits[LIM_V_MIN], limits[LIM_V_MAX])

@@ -14,10 +14,9 @@ default config) the roll channel adds the rate ``-g n_z sin(mu) tan(gamma) / v``
 mu' equal to the commanded rate, the total held within the roll-rate limit, so that away from
 the vertical the manoeuvres fly SPEC §2's equations exactly.
 
-Two more forms of the same law: :func:`maneuver_euler_step` fuses it with the Euler step
-(the sines and cosines shared, the numbers unchanged) and :func:`frame_law_step` reads it off
-a carried velocity frame (:mod:`envs.dynamics`) with the action's setpoints taken once per
-decision (:func:`maneuver_setpoints`): the game core's 100 Hz loop.
+A second form of the same law, :func:`frame_law_step`, reads it off a carried velocity frame
+(:mod:`envs.dynamics`) with the action's setpoints taken once per decision
+(:func:`maneuver_setpoints`): the game core's 100 Hz loop.
 
 Limits come as the ``float64`` vector of :meth:`envs.aircraft.AircraftLimits.as_array`, so
 that the game core can call these kernels inside its 100 Hz loop without allocating.
@@ -44,13 +43,11 @@ from envs.dynamics import (
     DT,
     GAMMA,
     MU,
-    PSI,
     STATE_SIZE,
     V_FLOOR,
     G,
     V,
-    _step_with_trig,
-    clamp_speed,
+    euler_step_limited,
     frame_step,
 )
 
@@ -115,92 +112,15 @@ def maneuver_controls(
     action: int, state: np.ndarray, limits: np.ndarray, g: float = G
 ) -> tuple[float, float, float]:
     """``(n_x, n_z, p)`` of manoeuvre ``action`` (0..6) at ``state``."""
+    nx_set, nz_set, p = maneuver_setpoints(action, limits)
     nx, nz = trim_controls(state, limits)
-    p = 0.0
-    if action == STEADY:
-        pass
-    elif action == NZ_MAX:
-        nz = limits[LIM_NZ_MAX]
-    elif action == NZ_MIN:
-        nz = limits[LIM_NZ_MIN]
-    elif action == NX_MAX:
-        nx = limits[LIM_NX_MAX]
-    elif action == NX_MIN:
-        nx = limits[LIM_NX_MIN]
-    elif action == ROLL_RIGHT:
-        p = limits[LIM_P_MAX]
-    elif action == ROLL_LEFT:
-        p = -limits[LIM_P_MAX]
-    else:
-        raise ValueError("maneuver action must be in 0..6")
+    if not math.isnan(nx_set):
+        nx = nx_set
+    if not math.isnan(nz_set):
+        nz = nz_set
     if limits[LIM_BANK_HOLD] != 0.0:
         p = _clip(p + bank_hold_rate(state, nz, g), -limits[LIM_P_MAX], limits[LIM_P_MAX])
     return nx, nz, p
-
-
-@njit(cache=True, inline="always")
-def _controls_with_trig(
-    action: int,
-    v: float,
-    sg: float,
-    cg: float,
-    cm: float,
-    sm: float,
-    limits: np.ndarray,
-    g: float,
-) -> tuple[float, float, float]:
-    """:func:`maneuver_controls` given sin/cos of gamma and mu (same operations)."""
-    nx = _clip(sg, limits[LIM_NX_MIN], limits[LIM_NX_MAX])
-    if cm == 0.0:
-        nz = limits[LIM_NZ_MAX] if cg >= 0.0 else limits[LIM_NZ_MIN]
-    else:
-        nz = _clip(cg / cm, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX])
-    p = 0.0
-    if action == STEADY:
-        pass
-    elif action == NZ_MAX:
-        nz = limits[LIM_NZ_MAX]
-    elif action == NZ_MIN:
-        nz = limits[LIM_NZ_MIN]
-    elif action == NX_MAX:
-        nx = limits[LIM_NX_MAX]
-    elif action == NX_MIN:
-        nx = limits[LIM_NX_MIN]
-    elif action == ROLL_RIGHT:
-        p = limits[LIM_P_MAX]
-    elif action == ROLL_LEFT:
-        p = -limits[LIM_P_MAX]
-    else:
-        raise ValueError("maneuver action must be in 0..6")
-    if limits[LIM_BANK_HOLD] != 0.0:
-        cg_hold = cg
-        if abs(cg_hold) < COS_GAMMA_FLOOR:
-            cg_hold = COS_GAMMA_FLOOR
-        v_hold = v if v > V_FLOOR else V_FLOOR
-        hold = -g * nz * sm * sg / (cg_hold * v_hold)
-        p = _clip(p + hold, -limits[LIM_P_MAX], limits[LIM_P_MAX])
-    return nx, nz, p
-
-
-@njit(cache=True, fastmath=False)
-def maneuver_euler_step(
-    state: np.ndarray, action: int, limits: np.ndarray, dt: float = DT, g: float = G
-) -> None:
-    """:func:`maneuver_controls` then :func:`envs.dynamics.euler_step_limited`, fused.
-
-    The sines and cosines of the state's angles are computed once and shared by the control
-    law and the step; the result is the unfused pair's, operation for operation.
-    """
-    gamma = state[GAMMA]
-    psi = state[PSI]
-    mu = state[MU]
-    cg = math.cos(gamma)
-    sg = math.sin(gamma)
-    cm = math.cos(mu)
-    sm = math.sin(mu)
-    nx, nz, p = _controls_with_trig(action, state[V], sg, cg, cm, sm, limits, g)
-    _step_with_trig(state, nx, nz, p, dt, g, cg, sg, math.cos(psi), math.sin(psi), cm, sm)
-    clamp_speed(state, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 
 @njit(cache=True, fastmath=False)
@@ -208,7 +128,8 @@ def maneuver_step(
     state: np.ndarray, action: int, limits: np.ndarray, dt: float = DT, g: float = G
 ) -> None:
     """One physics step of manoeuvre ``action``, in place, speed held within the limits."""
-    maneuver_euler_step(state, action, limits, dt, g)
+    nx, nz, p = maneuver_controls(action, state, limits, g)
+    euler_step_limited(state, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 
 @njit(cache=True, inline="always")

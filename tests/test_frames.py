@@ -26,7 +26,6 @@ from envs.maneuvers import (
     N_MANEUVERS,
     frame_controls,
     maneuver_controls,
-    maneuver_euler_step,
     maneuver_frame_step,
     maneuver_step,
 )
@@ -76,18 +75,18 @@ def test_one_frame_step_is_the_angle_step_operation_for_operation() -> None:
         np.testing.assert_array_equal(frame_path, angle_path)
 
 
-def test_fused_maneuver_step_is_the_unfused_pair_operation_for_operation() -> None:
+def test_maneuver_step_is_the_law_then_the_limited_step_and_the_reference_mirrors_it() -> None:
     for k, state in enumerate(random_states(200, seed=2)):
         action = k % N_MANEUVERS
-        unfused = state.copy()
-        nx, nz, p = maneuver_controls(action, unfused, LIM, G)
-        euler_step_limited(unfused, nx, nz, p, DT, G, LIM[LIM_V_MIN], LIM[LIM_V_MAX])
-        fused = state.copy()
-        maneuver_euler_step(fused, action, LIM, DT, G)
-        np.testing.assert_array_equal(fused, unfused)
+        pair = state.copy()
+        nx, nz, p = maneuver_controls(action, pair, LIM, G)
+        euler_step_limited(pair, nx, nz, p, DT, G, LIM[LIM_V_MIN], LIM[LIM_V_MAX])
+        stepped = state.copy()
+        maneuver_step(stepped, action, LIM, DT, G)
+        np.testing.assert_array_equal(stepped, pair)
         mirror = state.copy()
-        reference.maneuver_euler_step(mirror, action, LIM, DT, G)
-        np.testing.assert_allclose(mirror, fused, rtol=0, atol=1e-9)
+        reference.maneuver_step(mirror, action, LIM, DT, G)
+        np.testing.assert_allclose(mirror, stepped, rtol=0, atol=1e-9)
 
 
 def test_frame_control_law_equals_the_angle_law_up_to_rounding() -> None:
