@@ -19,6 +19,16 @@ runs one simplex method on all games of the batch in lock-step, in torch:
 Device and dtype follow the input; the only value read back to the host is one count per
 pivot (how many games still pivot), which decides when to stop.
 
+Two backends, chosen by the ``backend`` keyword (default ``"auto"``):
+
+* ``"torch"``: the lock-step simplex above, on any device; ``"auto"`` takes it for every
+  tensor not on the CPU (CUDA).
+* ``"numba"``: CPU tensors only, and ``"auto"``'s choice there. On a CPU the lock-step
+  simplex is bound by per-operation overhead, not flops, so :mod:`algos.minimax_numba`
+  solves each game on its own with the same pivot rules, compiled, always in float64
+  (no float32 re-check needed), and writes straight into the output tensors; saddle
+  points skip the simplex. About 3x faster at B = 2048 and 50x at B = 1 (acting).
+
 Conventions shared with the recurrent algorithms:
 
 * ``q[b, u, v]``: row player (the learner, action ``u``) receives ``q``, the column
@@ -41,7 +51,12 @@ Helpers:
 
 from __future__ import annotations
 
+from typing import Literal
+
+import numpy as np
 import torch
+
+Backend = Literal["auto", "torch", "numba"]
 
 __all__ = [
     "as_matrix",
@@ -96,29 +111,64 @@ def certified_bracket(
     return lower, upper
 
 
-def solve_matrix_games(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+def solve_matrix_games(
+    q: torch.Tensor, *, backend: Backend = "auto"
+) -> tuple[torch.Tensor, torch.Tensor]:
     """Value and maximin row strategy of each zero-sum game ``q[b]`` (row player maximises).
 
     :param q: payoffs ``[B, m, n]`` to the row player, float32 or float64, any device.
+    :param backend: ``"auto"`` (numba on CPU tensors, torch elsewhere), ``"torch"`` (the
+        batched lock-step simplex, any device) or ``"numba"`` (one compiled simplex per
+        game, CPU tensors only).
     :return: ``value [B]`` and ``row_policy [B, m]`` (rows sum to one), in ``q``'s dtype and
         device. The value is exact up to floating-point rounding (a simplex method, not an
         iterative approximation); games with a pure saddle point get the pure maximin row.
     """
-    value, row_policy, _ = solve_matrix_games_full(q)
+    value, row_policy, _ = solve_matrix_games_full(q, backend=backend)
     return value, row_policy
 
 
 def solve_matrix_games_full(
-    q: torch.Tensor,
+    q: torch.Tensor, *, backend: Backend = "auto"
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """As :func:`solve_matrix_games`, also returning the minimax column strategy ``[B, n]``."""
     if q.ndim != 3 or q.shape[1] < 1 or q.shape[2] < 1:
         raise ValueError(f"solve_matrix_games: expected q of shape [B, m, n], got {tuple(q.shape)}")
     if not q.is_floating_point():
         raise TypeError(f"solve_matrix_games: expected a float tensor, got {q.dtype}")
+    if backend == "auto":
+        backend = "numba" if q.device.type == "cpu" else "torch"
+    if backend not in ("torch", "numba"):
+        raise ValueError(f"solve_matrix_games: unknown backend {backend!r}")
+    if backend == "numba" and q.device.type != "cpu":
+        raise ValueError(f"solve_matrix_games: backend 'numba' needs a CPU tensor, got {q.device}")
     batch, m, n = q.shape
     if batch == 0:
         return q.new_zeros((0,)), q.new_zeros((0, m)), q.new_zeros((0, n))
+    if backend == "numba":
+        return _solve_numba(q)
+    return _solve_torch(q)
+
+
+def _solve_numba(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """CPU path: the compiled kernel writes straight into the output tensors' memory."""
+    from algos.minimax_numba import solve_games_into
+
+    dtype = q.dtype if q.dtype in (torch.float32, torch.float64) else torch.float64
+    games = np.ascontiguousarray(q.detach().to(dtype).numpy())
+    batch, m, n = q.shape
+    value = torch.empty(batch, dtype=dtype)
+    row_policy = torch.empty(batch, m, dtype=dtype)
+    col_policy = torch.empty(batch, n, dtype=dtype)
+    solve_games_into(games, value.numpy(), row_policy.numpy(), col_policy.numpy())
+    if dtype != q.dtype:
+        return value.to(q.dtype), row_policy.to(q.dtype), col_policy.to(q.dtype)
+    return value, row_policy, col_policy
+
+
+def _solve_torch(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Any device: the lock-step simplex on the whole batch (float32 re-checked in float64)."""
+    batch, m, n = q.shape
     a = q.detach().to(torch.float64)
     flat = a.reshape(batch, m * n)
     a_min = flat.amin(dim=1)

@@ -225,3 +225,117 @@ def test_bench_perf_algos_reports_the_solver_against_highs(tmp_path: Path) -> No
     assert float(error_row.split("|")[2]) <= TOL
     assert any(line.startswith("| solve_matrix_games B=16 7x7") for line in lines)
     assert main(["perf", "algos", "--batch", "0"]) == 2
+
+
+def _random_and_degenerate_games(seed: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    batches = []
+    for m, n in ((7, 7), (2, 2), (3, 5), (5, 3), (1, 4), (4, 1)):
+        scale = rng.choice([1e-2, 1.0, 1e3], size=(300, 1, 1))
+        batches.append(rng.normal(size=(300, m, n)) * scale + rng.normal(size=(300, 1, 1)))
+    ties = rng.integers(-2, 3, size=(1000, 7, 7)).astype(np.float64)
+    ties[:100] = ties[:100, :1, :]  # all rows equal
+    ties[100:200] = ties[100:200, :, :1]  # all columns equal
+    ties[200:250] = -1.5  # constant
+    ties[250:400, 3] = ties[250:400, 1]  # duplicated row
+    ties[400:550, :, 5] = ties[400:550, :, 2]  # duplicated column
+    batches.append(ties)
+    return batches
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_numba_and_torch_backends_agree_with_each_other_and_highs(dtype: torch.dtype) -> None:
+    for games in _random_and_degenerate_games(3):
+        q = torch.as_tensor(games, dtype=dtype)
+        reference = highs_values(games)
+        spread = payoff_range(games)
+        answers = {b: solve_matrix_games_full(q, backend=b) for b in ("numba", "torch")}
+        for value, row_policy, col_policy in answers.values():
+            assert value.dtype == dtype and row_policy.dtype == dtype
+            assert col_policy.dtype == dtype
+            assert (np.abs(value.double().numpy() - reference) / spread).max() <= TOL
+            lower, upper = certified_bracket(
+                torch.as_tensor(games), row_policy.double(), col_policy.double()
+            )
+            assert ((reference - lower.numpy()) / spread).max() <= TOL
+            assert ((upper.numpy() - reference) / spread).max() <= TOL
+            np.testing.assert_allclose(row_policy.double().sum(1).numpy(), 1.0, atol=1e-5)
+            assert (row_policy >= 0).all() and (col_policy >= 0).all()
+        gap = (answers["numba"][0].double() - answers["torch"][0].double()).abs().numpy()
+        assert (gap / spread).max() <= 1e-5
+
+
+@pytest.mark.parametrize("backend", ["numba", "torch"])
+def test_both_backends_solve_saddles_and_thin_games_exactly(backend: str) -> None:
+    saddle = torch.tensor([[[3.0, 1.0, 4.0], [2.0, 0.0, 5.0], [6.0, 2.5, 7.0]]])
+    value, row_policy = solve_matrix_games(saddle, backend=backend)
+    assert value.item() == 2.5 and row_policy.tolist() == [[0.0, 0.0, 1.0]]
+    assert solve_matrix_games(torch.tensor([[[4.0, -2.0, 3.0]]]), backend=backend)[0] == -2.0
+    value, row_policy = solve_matrix_games(torch.tensor([[[4.0], [-2.0], [3.0]]]), backend=backend)
+    assert value.item() == 4.0 and row_policy.tolist() == [[1.0, 0.0, 0.0]]
+    rps = torch.tensor(
+        [[[0.0, -1.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 1.0, 0.0]]], dtype=torch.float64
+    )
+    value, row_policy = solve_matrix_games(rps, backend=backend)
+    assert abs(value.item()) < 1e-12
+    torch.testing.assert_close(row_policy, torch.full((1, 3), 1.0 / 3.0, dtype=torch.float64))
+
+
+def test_auto_backend_is_numba_on_cpu_and_bad_backends_are_refused(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import algos.minimax
+
+    games = torch.randn(64, 5, 4, generator=torch.Generator().manual_seed(4))
+    expected = solve_matrix_games(games, backend="numba")
+
+    def refuse(q: torch.Tensor) -> None:
+        raise AssertionError("auto must not take the torch path on CPU")
+
+    monkeypatch.setattr(algos.minimax, "_solve_torch", refuse)
+    value, row_policy = solve_matrix_games(games)
+    assert torch.equal(value, expected[0]) and torch.equal(row_policy, expected[1])
+    with pytest.raises(ValueError, match="unknown backend"):
+        solve_matrix_games(games, backend="scipy")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="CPU tensor"):
+        solve_matrix_games(torch.zeros(1, 2, 2, device="meta"), backend="numba")
+
+
+def test_numba_backend_takes_views_grad_tensors_and_half_precision() -> None:
+    game = torch.tensor([[[2.0, -1.0], [-1.0, 1.0]]])  # value 0.2, maximin (0.4, 0.6)
+    value, row_policy = solve_matrix_games(game.expand(5, 2, 2), backend="numba")
+    torch.testing.assert_close(value, torch.full((5,), 0.2))
+    torch.testing.assert_close(row_policy, torch.tensor([[0.4, 0.6]]).expand(5, 2))
+    grad_game = game.clone().requires_grad_(True)
+    assert solve_matrix_games(grad_game, backend="numba")[0].requires_grad is False
+    transposed = torch.randn(30, 6, 4, dtype=torch.float64).transpose(1, 2)  # not contiguous
+    torch.testing.assert_close(
+        solve_matrix_games(transposed, backend="numba")[0],
+        solve_matrix_games(transposed.contiguous(), backend="torch")[0],
+    )
+    value, row_policy = solve_matrix_games(game.half(), backend="numba")
+    assert value.dtype == torch.float16 and row_policy.dtype == torch.float16
+    assert value.item() == pytest.approx(0.2, abs=1e-3)
+
+
+def test_torch_backend_float32_games_with_a_loose_bracket_are_solved_again_in_float64(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import algos.minimax
+
+    games = torch.randn(300, 7, 7, generator=torch.Generator().manual_seed(0))
+    exact_value, exact_policy = solve_matrix_games(games.double(), backend="torch")
+    monkeypatch.setattr(algos.minimax, "_FLOAT32_GAP", -1.0)  # no float32 answer is accepted
+    value, policy = solve_matrix_games(games, backend="torch")
+    torch.testing.assert_close(value, exact_value.float(), atol=2e-7, rtol=0)
+    torch.testing.assert_close(policy, exact_policy.float(), atol=2e-7, rtol=0)
+
+
+@pytest.mark.parametrize("backend", ["numba", "torch"])
+def test_a_nan_payoff_gives_a_nan_answer_for_that_game_only(backend: str) -> None:
+    games = torch.randn(3, 4, 4, dtype=torch.float64, generator=torch.Generator().manual_seed(5))
+    games[1, 2, 2] = float("nan")
+    value, row_policy = solve_matrix_games(games, backend=backend)
+    assert value[1].isnan() and row_policy[1].isnan().all()
+    clean_value, _ = solve_matrix_games(games[[0, 2]], backend=backend)
+    torch.testing.assert_close(value[[0, 2]], clean_value)
