@@ -212,24 +212,12 @@ def maneuver_controls(
     action: int, state: State, limits: Sequence[float], g: float = G
 ) -> tuple[float, float, float]:
     """``(n_x, n_z, p)`` of manoeuvre ``action``; as :func:`envs.maneuvers.maneuver_controls`."""
+    nx_set, nz_set, p = maneuver_setpoints(action, limits)
     nx, nz = trim_controls(state, limits)
-    p = 0.0
-    if action == STEADY:
-        pass
-    elif action == NZ_MAX:
-        nz = limits[LIM_NZ_MAX]
-    elif action == NZ_MIN:
-        nz = limits[LIM_NZ_MIN]
-    elif action == NX_MAX:
-        nx = limits[LIM_NX_MAX]
-    elif action == NX_MIN:
-        nx = limits[LIM_NX_MIN]
-    elif action == ROLL_RIGHT:
-        p = limits[LIM_P_MAX]
-    elif action == ROLL_LEFT:
-        p = -limits[LIM_P_MAX]
-    else:
-        raise ValueError(f"maneuver action must be in 0..6, got {action}")
+    if not math.isnan(nx_set):
+        nx = nx_set
+    if not math.isnan(nz_set):
+        nz = nz_set
     if limits[LIM_BANK_HOLD] != 0.0:
         p_max = limits[LIM_P_MAX]
         p = min(max(p + bank_hold_rate(state, nz, g), -p_max), p_max)
