@@ -6,8 +6,9 @@ of the scenario's active weapon zone: range in the middle of the zone's range in
 ATA 0, AA 0, reached within the zone's half-width in range (so anywhere in the zone's
 range), the zone's cone in ATA, and ``aa_tolerance_deg`` in AA (60°: well aft of blue's
 wing line, not abeam). SPEC §8 says only "range within the zone, ATA small, AA small":
-the AA tolerance and the bonus (1.0) are interpretations, all configurable through
-``GoalConfig``.
+the AA tolerance and the bonus are interpretations; their values live in the scenario's
+``goal`` section (``paper_configs/scenarios/_game_rules.yaml``), and a ``goal=`` argument
+(a ``GoalConfig`` or a dict of some of its fields) overrides them.
 
 Reward contract (docs/architecture.md): ``compute_reward(achieved, desired, info)`` is
 ``info["reward_base"]`` (the goal-independent game reward, 0 when absent) plus ``bonus``
@@ -22,28 +23,12 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
 from envs.dogfight_env import DogfightEnv, observation_space
+from envs.scenario import GoalConfig
 
 GOAL_DIM = 3
-
-
-class GoalConfig(BaseModel):
-    """Desired posture, success tolerance and bonus of the goal env; ``None`` = from the zone."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    range_m: float | None = Field(None, ge=0.0, description="desired range; None: zone middle")
-    ata_deg: float = Field(0.0, ge=0.0, le=180.0, description="desired ATA")
-    aa_deg: float = Field(0.0, ge=0.0, le=180.0, description="desired AA")
-    range_tolerance_m: float | None = Field(None, gt=0.0, description="None: zone half-width")
-    ata_tolerance_deg: float | None = Field(None, gt=0.0, le=180.0, description="None: cone")
-    aa_tolerance_deg: float = Field(60.0, gt=0.0, le=180.0, description="AA tolerance")
-    bonus: float = Field(1.0, description="reward added when the goal is reached")
-    range_scale_m: float | None = Field(
-        None, gt=0.0, description="range of goal value 1; None: the observation's position scale"
-    )
 
 
 def goal_observation_space() -> spaces.Dict:
@@ -100,12 +85,12 @@ class GoalReward:
     def for_scenario(cls, scenario: Any, goal: GoalConfig | Mapping[str, Any] | None) -> GoalReward:
         """Build from the scenario's weapon zone and a ``GoalConfig`` (or its fields as a dict)."""
         if goal is None:
-            config = GoalConfig()
+            config = scenario.goal
         elif isinstance(goal, GoalConfig):
             config = goal
         elif isinstance(goal, Mapping):
             try:
-                config = GoalConfig(**goal)
+                config = GoalConfig(**{**scenario.goal.model_dump(), **goal})
             except ValidationError as error:
                 raise ValueError(f"goal: invalid goal configuration:\n{error}") from None
         else:

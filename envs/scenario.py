@@ -275,6 +275,25 @@ class Randomization(_Strict):
     speed_mps: float = Field(0.0, ge=0.0)
 
 
+class GoalConfig(_Strict):
+    """Desired posture of the goal-conditioned env (HER) and when it counts as reached.
+
+    ``None`` fields follow the active weapon zone: desired range in the middle of the zone's
+    range interval, range tolerance its half-width, ATA tolerance its cone.
+    """
+
+    range_m: float | None = Field(None, ge=0.0, description="desired range; None: zone middle")
+    ata_deg: float = Field(0.0, ge=0.0, le=180.0, description="desired ATA")
+    aa_deg: float = Field(0.0, ge=0.0, le=180.0, description="desired AA")
+    range_tolerance_m: float | None = Field(None, gt=0.0, description="None: zone half-width")
+    ata_tolerance_deg: float | None = Field(None, gt=0.0, le=180.0, description="None: cone")
+    aa_tolerance_deg: float = Field(60.0, gt=0.0, le=180.0, description="AA tolerance")
+    bonus: float = Field(1.0, description="reward added when the goal is reached")
+    range_scale_m: float | None = Field(
+        None, gt=0.0, description="range of goal value 1; None: the observation's position scale"
+    )
+
+
 class Scenario(_Strict):
     """One experiment's initial posture and game rules."""
 
@@ -290,6 +309,7 @@ class Scenario(_Strict):
     reward: Reward
     observation: ObservationScales = ObservationScales()
     randomize: Randomization = Randomization()
+    goal: GoalConfig = GoalConfig()
 
     def initial_states(self) -> np.ndarray:
         """``(2, 7)`` initial states, red first."""

@@ -119,3 +119,27 @@ def test_sb3_her_replay_buffer_trains_on_the_goal_env() -> None:
     )  # fmt: skip
     model.learn(200)
     assert model.replay_buffer.size() > 0
+
+
+def test_goal_defaults_come_from_the_scenario_config_and_arguments_override_them() -> None:
+    scenario = apply_overrides(
+        load_scenario("fig9c"), {"goal.aa_tolerance_deg": 45.0, "goal.range_m": 700.0}
+    )
+    env = DogfightGoalEnv(scenario=scenario)
+    observation, _ = env.reset(seed=0)
+    assert observation["desired_goal"][0] == pytest.approx(0.07)
+    assert env.goal_reward.tolerance[2] == pytest.approx(45 / 180)
+    # A partial dict overrides only its fields; the scenario's others stay.
+    env = DogfightGoalEnv(scenario=scenario, goal={"aa_tolerance_deg": 20.0})
+    observation, _ = env.reset(seed=0)
+    assert observation["desired_goal"][0] == pytest.approx(0.07)
+    assert env.goal_reward.tolerance[2] == pytest.approx(20 / 180)
+
+
+def test_a_bad_goal_section_names_the_field() -> None:
+    from envs.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match=r"goal\.aa_tolerance_deg"):
+        apply_overrides(load_scenario("fig9c"), {"goal.aa_tolerance_deg": -5.0})
+    with pytest.raises(ScenarioError, match=r"goal\.bonus_points.*unknown field"):
+        apply_overrides(load_scenario("fig9c"), {"goal.bonus_points": 3.0})

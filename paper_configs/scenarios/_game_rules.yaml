@@ -91,6 +91,23 @@ observation:
   speed_scale_mps: 185.0
   altitude_difference_scale_m: 3000.0
 
+# Desired posture of TZSG3D-Goal-v0 (hindsight relabelling, SPEC section 8), as
+# (range, ATA, AA). Empty (null) fields follow the active weapon zone: desired range in the
+# middle of the zone's range interval, range tolerance its half-width, ATA tolerance its cone.
+goal:
+  range_m: null
+  ata_deg: 0.0               # straight at the target
+  aa_deg: 0.0                # on its tail
+  range_tolerance_m: null
+  ata_tolerance_deg: null
+  # INTERPRETATION: SPEC says only "AA small"; 60 deg keeps the goal well aft of the
+  # target's wing line (not abeam).
+  aa_tolerance_deg: 60.0
+  # INTERPRETATION: the paper gives no goal reward; reaching the goal adds this to the
+  # shaped reward (of the order of one step's shaping terms, far below r0 = 100).
+  bonus: 1.0
+  range_scale_m: null        # null: the observation's position scale
+
 # Optional uniform perturbation of both initial states at reset (off: the paper's fixed
 # postures). Values are half-widths: position +-position_m in x and y, and so on.
 randomize:
