@@ -1,8 +1,8 @@
-"""Vector geometry the experts reason with beyond `envs.geometry`: velocity and lift.
+"""Vector geometry the experts reason with beyond `envs.geometry`: velocity and pull alignment.
 
 State layout `[x, y, h, v, gamma, psi, mu]` (north, east, up; heading clockwise from
 north). The formulas stay valid when the dynamics re-express the attitude as gamma passes
-±90° (psi and mu both jump by pi, the velocity and lift directions do not).
+±90° (psi and mu both jump by pi, the velocity direction does not).
 """
 
 from __future__ import annotations
@@ -19,18 +19,6 @@ def velocity_unit(gamma: float, psi: float) -> tuple[float, float, float]:
     """Unit velocity vector (north, east, up)."""
     cg = math.cos(gamma)
     return cg * math.cos(psi), cg * math.sin(psi), math.sin(gamma)
-
-
-@nb.njit(cache=True, inline="always")
-def lift_unit(gamma: float, psi: float, mu: float) -> tuple[float, float, float]:
-    """Unit lift direction: the way a positive n_z pulls the velocity vector."""
-    sg, cg = math.sin(gamma), math.cos(gamma)
-    sp, cp = math.sin(psi), math.cos(psi)
-    cm, sm = math.cos(mu), math.sin(mu)
-    # "up" perpendicular to the velocity at zero bank, and the right wing direction
-    ux, uy, uh = -sg * cp, -sg * sp, cg
-    rx, ry = -sp, cp
-    return cm * ux + sm * rx, cm * uy + sm * ry, cm * uh
 
 
 @nb.njit(cache=True, inline="always")
