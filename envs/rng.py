@@ -24,14 +24,21 @@ SHIFT_11 = np.uint64(11)
 INV_2_POW_53 = 1.0 / 9007199254740992.0
 
 
-def seed_states(seeds: int | Sequence[int] | np.ndarray) -> np.ndarray:
-    """One ``uint64`` generator state per seed (``SeedSequence`` decorrelates nearby seeds)."""
+def seed_states(
+    seeds: int | Sequence[int] | np.ndarray, spawn_key: tuple[int, ...] = ()
+) -> np.ndarray:
+    """One ``uint64`` generator state per seed (``SeedSequence`` decorrelates nearby seeds).
+
+    ``spawn_key`` selects an independent stream for the same seeds (the opponents' draws
+    stay apart from the core's sensor stream).
+    """
     seed_list = [seeds] if np.isscalar(seeds) else list(np.asarray(seeds, dtype=object).ravel())
     states = np.empty(len(seed_list), dtype=np.uint64)
     for i, seed in enumerate(seed_list):
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
             raise ValueError(f"seeds must be non-negative integers, got {seed!r}")
-        states[i] = np.random.SeedSequence(int(seed)).generate_state(1, dtype=np.uint64)[0]
+        sequence = np.random.SeedSequence(int(seed), spawn_key=spawn_key)
+        states[i] = sequence.generate_state(1, dtype=np.uint64)[0]
     return states
 
 

@@ -13,6 +13,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from envs import rng
 from envs.experts import policies
 from envs.experts.tuning import NEUTRAL, ExpertTuning
 
@@ -86,13 +87,7 @@ def stream_states(seeds: np.ndarray, stream: int) -> np.ndarray:
     stream is `SeedSequence(seed_i, spawn_key=(_SALT, stream))`, so the same round seed
     gives unrelated draws for the core, red's opponent object and blue's.
     """
-    out = np.empty(len(seeds), dtype=np.uint64)
-    for k, seed in enumerate(seeds):
-        if int(seed) < 0:
-            raise ValueError(f"opponent seeds must be non-negative integers, got {int(seed)}")
-        sequence = np.random.SeedSequence(int(seed), spawn_key=(_SALT, int(stream)))
-        out[k] = sequence.generate_state(1, dtype=np.uint64)[0]
-    return out
+    return rng.seed_states(seeds, spawn_key=(_SALT, int(stream)))
 
 
 _SALT = 0x6F70706F  # "oppo": keeps opponent streams apart from the core's
