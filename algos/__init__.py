@@ -28,7 +28,7 @@ from typing import Any
 
 import gymnasium as gym
 
-__all__ = ["ALGOS", "AlgoSpec", "build"]
+__all__ = ["ALGOS", "AlgoSpec", "build", "check_hyperparameters"]
 
 
 def _resolve(ref: str) -> Any:
@@ -157,12 +157,15 @@ def build(name: str, env: Any, minimax: bool = False, **hyperparams: Any) -> Any
         policy = spec.policy_for(env.observation_space, minimax)
     if minimax and spec.minimax_cls_ref is None:
         hyperparams["minimax"] = True
-    _check_hyperparameters(name, cls, hyperparams)
+    check_hyperparameters(name, cls, hyperparams)
     return cls(policy, env, **hyperparams)
 
 
-def _check_hyperparameters(name: str, cls: type, hyperparams: dict[str, Any]) -> None:
-    """Reject unknown constructor arguments with the list of allowed ones."""
+def check_hyperparameters(name: str, cls: type, hyperparams: dict[str, Any]) -> None:
+    """Reject unknown constructor arguments of ``cls`` with the list of allowed ones.
+
+    Public so that config loaders can fail on a bad name before any training starts.
+    """
     allowed: set[str] = set()
     for klass in cls.__mro__:
         init = klass.__dict__.get("__init__")

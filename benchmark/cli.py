@@ -15,6 +15,10 @@ from collections.abc import Sequence
 # subcommand path -> (module, one-line help)
 COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("play",): ("benchmark.play", "play rounds between two policies and print the score"),
+    ("train",): ("benchmark.train", "train one run of one algorithm from one posture"),
+    ("evaluate",): ("benchmark.evaluate", "play each checkpoint of a run against the experts"),
+    ("reproduce",): ("benchmark.reproduce", "re-run the paper's experiments and write the report"),
+    ("report",): ("benchmark.report", "rebuild figures, tables and REPORT.md from stored runs"),
     ("perf", "env"): ("benchmark.perf_env", "environment throughput against the reference"),
     ("perf", "algos"): ("benchmark.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
 }

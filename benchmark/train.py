@@ -1,0 +1,308 @@
+"""``bench train``: one run of one algorithm from one posture, with checkpoints and logs.
+
+A run trains ``timesteps`` decisions against the experiment's training opponent and writes
+into its run directory (layout in :mod:`benchmark.runs`): the resolved config first, an SB3
+checkpoint every ``checkpoint_every`` decisions, one row per finished episode, TensorBoard
+events, and ``train_done.json`` last. Training is seeded from the config alone, so on CPU
+the same config gives the same checkpoints; an unfinished run is trained again from the
+start rather than resumed, which keeps that guarantee.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import shutil
+import time
+from collections.abc import Callable
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+from stable_baselines3.common.callbacks import BaseCallback
+
+from benchmark.runs import (
+    EPISODE_COLUMNS,
+    RunPaths,
+    read_json,
+    write_bytes_atomic,
+    write_json_atomic,
+)
+from envs.info import REWARD_TERMS
+
+# progress(done_timesteps, total_timesteps); called every PROGRESS_EVERY decisions
+Progress = Callable[[int, int], None]
+PROGRESS_EVERY = 100
+
+
+class StepTimer(gym.Wrapper):
+    """Adds up the wall time spent inside the environment's ``step`` (the game itself)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.seconds = 0.0
+
+    def step(self, action: Any) -> Any:
+        start = time.perf_counter()
+        result = self.env.step(action)
+        self.seconds += time.perf_counter() - start
+        return result
+
+
+class EpisodeLog(BaseCallback):
+    """Per-episode training log, checkpoints every ``checkpoint_every`` steps, progress.
+
+    Works on the single-env VecEnv SB3 wraps around the run's env: ``infos`` carry every
+    reward term, the hits and the outcome of each decision (``envs.info``).
+    """
+
+    def __init__(self, paths: RunPaths, checkpoint_every: int, total: int,
+                 return_bounds: tuple[float, float], progress: Progress | None = None) -> None:
+        super().__init__(verbose=0)
+        self.paths = paths
+        self.checkpoint_every = checkpoint_every
+        self.total = total
+        self.return_bounds = return_bounds
+        self.progress = progress
+        self.rows: list[dict[str, Any]] = []
+        self.save_seconds = 0.0
+        self.gradient_seconds = 0.0
+        self._rollout_ended: float | None = None
+        self._sums = self._empty_sums()
+
+    @staticmethod
+    def _empty_sums() -> dict[str, float]:
+        return {**dict.fromkeys(REWARD_TERMS, 0.0), "hits_red": 0.0, "hits_blue": 0.0,
+                "length": 0.0}
+
+    # SB3's off-policy loop alternates collect_rollouts (which opens with on_rollout_start
+    # and closes with on_rollout_end) and train(): the time between the two is the
+    # gradient updates.
+    def _on_rollout_end(self) -> None:
+        self._rollout_ended = time.perf_counter()
+
+    def _on_rollout_start(self) -> None:
+        if self._rollout_ended is not None:
+            self.gradient_seconds += time.perf_counter() - self._rollout_ended
+            self._rollout_ended = None
+
+    def _on_training_end(self) -> None:
+        self._on_rollout_start()
+
+    def _on_step(self) -> bool:
+        info = self.locals["infos"][0]
+        for term in REWARD_TERMS:
+            self._sums[term] += float(info[term])
+        hits = info["hits"]
+        self._sums["hits_red"] += float(hits[0])
+        self._sums["hits_blue"] += float(hits[1])
+        self._sums["length"] += 1
+        if bool(self.locals["dones"][0]):
+            self._end_episode(info)
+        if self.num_timesteps % self.checkpoint_every == 0:
+            self.save_checkpoint()
+        if self.progress is not None and (
+            self.num_timesteps % PROGRESS_EVERY == 0 or self.num_timesteps == self.total
+        ):
+            self.progress(self.num_timesteps, self.total)
+        return True
+
+    def _end_episode(self, info: dict[str, Any]) -> None:
+        from envs.reward import normalise_episode_return
+
+        sums = self._sums
+        episode_return = sums["r_env"] + sums["r_shape"]
+        row = {
+            "episode": len(self.rows) + 1,
+            "timesteps": self.num_timesteps,
+            "return": episode_return,
+            "normalised_return": float(normalise_episode_return(episode_return,
+                                                                self.return_bounds)),
+            "length": int(sums["length"]),
+            "outcome": str(info["outcome"]),
+            "end_reason": str(info["end_reason"]),
+            **{term: sums[term] for term in REWARD_TERMS},
+            "hits_red": int(sums["hits_red"]),
+            "hits_blue": int(sums["hits_blue"]),
+            "final_health_red": int(info["health"][0]),
+            "final_health_blue": int(info["health"][1]),
+        }
+        self.rows.append(row)
+        for key in ("return", "normalised_return", "length"):
+            self.logger.record(f"episode/{key}", row[key])
+        self.logger.record("episode/win", float(row["outcome"] == "win"))
+        self.logger.dump(self.num_timesteps)
+        self._sums = self._empty_sums()
+
+    def save_checkpoint(self) -> None:
+        start = time.perf_counter()
+        steps = self.num_timesteps
+        write_bytes_atomic(self.paths.checkpoint(steps), lambda tmp: self.model.save(tmp))
+        write_json_atomic(self.paths.checkpoint_meta(steps),
+                          {"timesteps": steps, "episodes": len(self.rows)})
+        self.write_episodes()
+        self.save_seconds += time.perf_counter() - start
+
+    def write_episodes(self) -> None:
+        frame = pd.DataFrame(self.rows, columns=list(EPISODE_COLUMNS))
+        write_bytes_atomic(self.paths.episodes_csv, lambda tmp: frame.to_csv(tmp, index=False))
+
+
+def train_run(config: dict[str, Any], paths: RunPaths,
+              progress: Progress | None = None) -> dict[str, Any]:
+    """Train the run ``config`` into ``paths`` (skipped when already finished).
+
+    Returns the content of ``train_done.json``: wall time and its split into gradient
+    updates, environment steps, checkpoint writes and the rest (acting, replay buffer,
+    SB3's loop).
+    """
+    import torch as th
+    from stable_baselines3.common.logger import configure
+
+    import algos
+    from benchmark.configs import build_arguments
+    from benchmark.runs import make_env
+
+    if paths.train_done.is_file():
+        return read_json(paths.train_done)
+    if paths.root.exists():
+        shutil.rmtree(paths.root)  # unfinished: its checkpoints came from a run cut short
+    paths.root.mkdir(parents=True)
+    write_json_atomic(paths.config, config)
+
+    start = time.perf_counter()
+    env = StepTimer(make_env(config))
+    scenario = env.unwrapped.scenario
+    model = algos.build(config["algo"], env, minimax=bool(config["minimax"]),
+                        seed=int(config["seed"]), **build_arguments(config))
+    model.set_logger(configure(str(paths.tb_dir), ["tensorboard"]))
+    log = EpisodeLog(paths, int(config["checkpoint_every"]), int(config["timesteps"]),
+                     tuple(scenario.reward.episode_return_bounds), progress)
+    model.learn(total_timesteps=int(config["timesteps"]), callback=log, log_interval=None)
+    if model.num_timesteps % int(config["checkpoint_every"]):
+        log.save_checkpoint()  # the last, partial interval
+    log.write_episodes()
+    wall = time.perf_counter() - start
+    done = {
+        "wall_s": wall,
+        "gradient_s": log.gradient_seconds,
+        "env_s": env.seconds,
+        "checkpoint_s": log.save_seconds,
+        "other_s": wall - log.gradient_seconds - env.seconds - log.save_seconds,
+        "timesteps": int(model.num_timesteps),
+        "episodes": len(log.rows),
+        "device": str(model.device),
+        "torch_threads": th.get_num_threads(),
+        "python": platform.python_version(),
+        "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+    write_json_atomic(paths.train_done, done)
+    env.close()
+    return done
+
+
+def summarise_episodes(paths: RunPaths, last: int = 20) -> str:
+    """``N episodes, last-20 win rate W%, normalised return R`` for one-line summaries."""
+    if not paths.episodes_csv.is_file():
+        return "no episodes"
+    frame = pd.read_csv(paths.episodes_csv)
+    if frame.empty:
+        return "0 episodes"
+    tail = frame.tail(last)
+    wins = float(np.mean(tail["outcome"] == "win"))
+    return (f"{len(frame)} episodes, last {len(tail)}: win {wins:.0%}, "
+            f"normalised return {tail['normalised_return'].mean():.3f}")
+
+
+# -- CLI -------------------------------------------------------------------------------------
+def default_experiment(scenario: str) -> str:
+    """The experiment a scenario belongs to: 9a/9b are Fig. 10's, the rest Fig. 11's."""
+    return "fig10" if scenario in ("fig9a", "fig9b") else "fig11"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from benchmark.configs import ALGORITHM_ORDER
+
+    parser.add_argument("algo", choices=ALGORITHM_ORDER, help="algorithm to train")
+    parser.add_argument("--scenario", default="fig9c", help="starting posture (default fig9c)")
+    parser.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
+    parser.add_argument("--profile", default="quick",
+                        help="budget profile of paper_configs/profiles.yaml (default quick)")
+    parser.add_argument("--experiment", default=None,
+                        help="experiment config (default: fig10 for fig9a/fig9b, else fig11)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="override a hyperparameter or a run key (timesteps, minimax, "
+                             "evaluation.rounds, ...); repeatable")
+    parser.add_argument("--runs", type=Path, default=Path("runs"),
+                        help="root of the run directories (default runs/)")
+    parser.add_argument("--evaluate", action="store_true",
+                        help="also evaluate every checkpoint when training ends")
+
+
+def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPaths]:
+    """The run config and directory that ``bench train`` arguments describe."""
+    from benchmark.configs import (
+        ConfigError,
+        Experiment,
+        load_experiment,
+        load_hyperparams,
+        load_profile,
+        parse_overrides,
+        resolve_run,
+    )
+
+    experiment = load_experiment(args.experiment or default_experiment(args.scenario))
+    if not isinstance(experiment, Experiment):
+        raise ConfigError(f"experiment {experiment.name!r} trains no runs of its own; "
+                          f"use {experiment.uses.experiment!r}")
+    config = resolve_run(experiment, args.algo, args.scenario, args.seed, args.profile,
+                         load_profile(args.profile), load_hyperparams(),
+                         parse_overrides(args.overrides))
+    return config, RunPaths.of(args.runs, experiment.name, args.algo, args.scenario, args.seed)
+
+
+def check_stored_config(config: dict[str, Any], paths: RunPaths) -> None:
+    """Refuse to mix a finished run trained under another config with this one."""
+    from benchmark.configs import ConfigError
+
+    if paths.train_done.is_file() and paths.config.is_file():
+        stored = read_json(paths.config)
+        if stored != config:
+            changed = sorted(k for k in set(stored) | set(config) if stored.get(k) != config.get(k))
+            raise ConfigError(
+                f"{paths.config}: this finished run was trained with a different config "
+                f"(differs in: {', '.join(changed)}); use another --runs folder or delete "
+                f"{paths.root}")
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch as th
+    from rich.console import Console
+    from rich.progress import Progress as RichProgress
+
+    from benchmark.configs import ConfigError
+
+    console = Console()
+    try:
+        config, paths = resolve_from_args(args)
+        check_stored_config(config, paths)
+    except ConfigError as error:
+        console.print(f"[red]error:[/red] {error}", markup=True, highlight=False)
+        return 2
+    th.set_num_threads(1)
+    with RichProgress(console=console, transient=True) as bar:
+        task = bar.add_task(f"{config['algo']} {config['scenario']} seed {config['seed']}",
+                            total=config["timesteps"])
+        done = train_run(config, paths, lambda n, total: bar.update(task, completed=n))
+    console.print(f"{paths.root}: {done['timesteps']} steps in {done['wall_s']:.0f} s; "
+                  f"{summarise_episodes(paths)}", highlight=False)
+    if args.evaluate:
+        from benchmark.evaluate import evaluate_run
+
+        evaluate_run(paths)
+        console.print(f"evaluated {len(paths.checkpoints())} checkpoints into {paths.eval_dir}")
+    return 0

@@ -1,0 +1,19 @@
+# Budgets of `bench reproduce --profile NAME`. A profile scales how long each run trains,
+# how many seeds run and how many rounds each checkpoint plays; it never changes an
+# algorithm (those are in hyperparams.yaml). `timesteps: null` keeps the experiment's own.
+
+smoke:
+  description: every stage of the pipeline, for CI (about 5 minutes on 2 cores)
+  timesteps: 2000               # learning starts at 1000: one checkpoint before, one after
+  seeds: [0]
+  evaluation_rounds: 100
+quick:
+  description: enough decisions for the curves to move (at most 60 minutes on 2 cores)
+  timesteps: 20000
+  seeds: [0, 1, 2]
+  evaluation_rounds: 100
+paper:
+  description: the paper's scale, about 1000 episodes of up to 300 decisions per run (SPEC section 9)
+  timesteps: null
+  seeds: [0, 1, 2, 3, 4]        # the paper does not give its number of seeds
+  evaluation_rounds: 100

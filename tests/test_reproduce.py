@@ -1,0 +1,126 @@
+"""``bench reproduce`` end to end: the smoke profile writes every output, and a run killed
+mid-way resumes to the same results as an unbroken one."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from benchmark.configs import ConfigError
+from benchmark.reproduce import plan_runs
+from benchmark.runs import RunPaths
+
+pytestmark = pytest.mark.xdist_group("reproduce")
+
+FIGURES = ["fig10a", "fig10b", "fig11a", "fig11b", "fig11c", "fig11d", "fig11e",
+           "fig11_overlay", "fig12a", "fig12b"]
+TABLES = ["win_rates", "convergence", "probability_of_improvement"]
+
+
+def _bench(*args: str) -> list[str]:
+    return [sys.executable, "-m", "benchmark.cli", *args]
+
+
+def _results(runs_root: Path, experiment: str) -> dict[str, object]:
+    """Every stored result of an experiment that must not depend on timing or interruption."""
+    out: dict[str, object] = {}
+    for config in sorted((runs_root / experiment).glob("*/*/seed_*/config.json")):
+        paths = RunPaths(config.parent)
+        key = str(paths.root.relative_to(runs_root))
+        out[key + "/episodes"] = pd.read_csv(paths.episodes_csv).to_dict("list")
+        out[key + "/eval"] = paths.evaluations()
+        out[key + "/checkpoints"] = [step for step, _ in paths.checkpoints()]
+    return out
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, str]:
+    root = tmp_path_factory.mktemp("smoke")
+    runs, out = root / "runs", root / "reports"
+    done = subprocess.run(
+        _bench("reproduce", "fig10", "fig11", "fig12", "--profile", "smoke", "--jobs", "2",
+               "--runs", str(runs), "--out", str(out)),
+        capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return runs, out, done.stdout
+
+
+def test_smoke_reproduce_writes_every_output(smoke: tuple[Path, Path, str]) -> None:
+    runs, out, stdout = smoke
+    for name in FIGURES:
+        assert (out / "figures" / f"{name}.png").stat().st_size > 10_000, name
+    for name in ("fig12a", "fig12b"):
+        assert (out / "acmi" / f"{name}.acmi").read_text().startswith("FileType=text/acmi")
+    for name in TABLES:
+        assert (out / "tables" / f"{name}.csv").is_file()
+        assert (out / "tables" / f"{name}.md").read_text().count("|") > 10
+    report = (out / "REPORT.md").read_text()
+    assert "bench reproduce fig10 fig11 fig12 --profile smoke" in report
+    assert "LSTM-DQN-HER" in report and ("| yes |" in report or "| no |" in report)
+    assert "bench reproduce --profile smoke" in (out / "perf.md").read_text()
+    manifest = json.loads((runs / "manifest.json").read_text())
+    assert manifest["profile"] == "smoke" and manifest["seeds"] == [0]
+    assert len(manifest["runs"]) == 15  # 5 algorithms x (9a, 9b, 9c); fig12 reuses fig10's
+    assert stdout.count("done fig1") == 15
+    # each fig11 run: a checkpoint every 1000 steps, each played against all five experts
+    for paths in (RunPaths(p.parent) for p in (runs / "fig11").glob("*/*/seed_0/config.json")):
+        evaluations = paths.evaluations()
+        assert [e["timesteps"] for e in evaluations] == [1000, 2000]
+        assert all(len(e["opponents"]) == 5 and e["rounds"] == 100 for e in evaluations)
+
+
+def test_rerun_skips_finished_runs(smoke: tuple[Path, Path, str]) -> None:
+    runs, out, _ = smoke
+    stamps = {p: p.stat().st_mtime_ns for p in runs.glob("*/*/*/seed_*/eval/*.json")}
+    done = subprocess.run(
+        _bench("reproduce", "fig11", "--profile", "smoke", "--runs", str(runs), "--out",
+               str(out), "--no-report"), capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "5 runs (5 already finished)" in done.stdout
+    assert stamps == {p: p.stat().st_mtime_ns for p in stamps}
+
+
+def test_killed_reproduce_resumes_to_the_same_results(
+    smoke: tuple[Path, Path, str], tmp_path: Path
+) -> None:
+    runs = tmp_path / "runs"
+    command = _bench("reproduce", "fig11", "--profile", "smoke", "--jobs", "2", "--runs",
+                     str(runs), "--no-report")
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+    deadline = time.monotonic() + 300
+    try:
+        # kill once one run has finished and another is part-way through training
+        while time.monotonic() < deadline:
+            finished = list(runs.glob("fig11/*/*/seed_0/eval_done.json"))
+            partial = [p for p in runs.glob("fig11/*/*/seed_0/checkpoints/*.zip")
+                       if not (p.parent.parent / "train_done.json").is_file()]
+            if finished and partial:
+                break
+            assert process.poll() is None, "reproduce ended before it could be killed"
+            time.sleep(0.05)
+        else:
+            pytest.fail("no moment with a finished run and a run in flight")
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait(timeout=30)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    kept = {p: p.stat().st_mtime_ns for p in finished[0].parent.glob("eval/*.json")}
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert kept == {p: p.stat().st_mtime_ns for p in kept}  # the finished run was not redone
+    assert _results(runs, "fig11") == _results(smoke[0], "fig11")
+
+
+def test_stored_run_with_another_config_is_refused(smoke: tuple[Path, Path, str]) -> None:
+    with pytest.raises(ConfigError, match=r"different config \(differs in: .*hyperparams"):
+        plan_runs(["fig11"], "smoke", [0], smoke[0], {"learning_rate": 0.5})
