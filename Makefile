@@ -19,7 +19,11 @@ test: $(STAMP)
 # Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
 ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
 
+# The paper's experiments at the `quick` profile (about 40 minutes on 2 cores; resumable:
+# re-running skips finished runs), then the expert match-ups and the performance figures.
 reproduce: $(STAMP)
+	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile quick --jobs 2 --out reports
+	$(VENV)/bin/bench perf reproduce --runs runs --markdown reports/perf.md
 	$(VENV)/bin/bench play --report reports/experts.md --rounds 100 --seed 0
 	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md

@@ -21,6 +21,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("report",): ("benchmark.report", "rebuild figures, tables and REPORT.md from stored runs"),
     ("perf", "env"): ("benchmark.perf_env", "environment throughput against the reference"),
     ("perf", "algos"): ("benchmark.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
+    ("perf", "reproduce"): ("benchmark.perf_reproduce",
+                            "where a bench reproduce profile's wall time goes"),
 }
 
 

@@ -64,7 +64,9 @@ def plot_fig10(results: Results, scenario: str, path: Path | str) -> Path | None
     ax.set_ylabel(f"normalised episodic return\n(trailing mean over "
                   f"{stats.FIG10_SMOOTHING_FRACTION:.0%} of the episodes)")
     ax.set_title(f"Fig. 10: training from {SCENARIO_TITLES.get(scenario, scenario)}")
-    ax.set_ylim(-0.02, 1.02)
+    # The scenario's fixed return bounds put every return in [0, 1], but the curves use a
+    # small part of it: the axis follows the data so that differences stay visible.
+    ax.margins(y=0.15)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()

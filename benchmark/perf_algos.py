@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.machine import cpu_model
 from benchmark.report_file import update_section
 
 COLUMNS = ("benchmark", "value", "baseline", "ratio", "goal", "note")
@@ -262,7 +263,7 @@ def _header(args: argparse.Namespace) -> list[str]:
 
     return [
         f"command: bench perf algos {' '.join(sys.argv[3:]) if len(sys.argv) > 3 else ''}".strip(),
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, "
+        f"machine: {cpu_model()}, {os.cpu_count()} logical CPUs, "
         f"{platform.system()} {platform.release()}",
         f"python {platform.python_version()}, torch {torch.__version__}, "
         f"torch threads {torch.get_num_threads()}, cuda available {torch.cuda.is_available()}",

@@ -1,4 +1,6 @@
-"""The ``bench reproduce`` section of ``perf.md``: where a profile's wall time goes.
+"""``bench perf reproduce``: where a ``bench reproduce`` profile's wall time goes.
+
+    bench perf reproduce --runs runs --markdown reports/perf.md
 
 Each run records its own split (``train_done.json``: gradient updates, environment steps,
 checkpoint writes, the rest of SB3's loop; ``eval_done.json``: evaluation), measured with
@@ -9,6 +11,7 @@ per-checkpoint costs measured here.
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 from typing import Any
 
@@ -161,3 +164,21 @@ def write_perf_section(runs_root: Path | str, perf_md: Path | str) -> Path | Non
         return None
     profile = text.split("--profile ", 1)[1].split("`", 1)[0]
     return update_section(perf_md, f"bench reproduce --profile {profile}", text, "Performance")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--runs", type=Path, default=Path("runs"),
+                        help="root of the runs of one profile (default runs/)")
+    parser.add_argument("--markdown", type=Path, default=None,
+                        help="write the section into this report (e.g. reports/perf.md)")
+
+
+def run(args: argparse.Namespace) -> int:
+    text = perf_text(args.runs)
+    if text is None:
+        print(f"{args.runs}: no finished runs (train_done.json) to measure")
+        return 2
+    print(text)
+    if args.markdown is not None:
+        write_perf_section(args.runs, args.markdown)
+    return 0

@@ -94,10 +94,12 @@ def claims_table(paper: Any, wins: pd.DataFrame, convergence: pd.DataFrame) -> p
     rows = []
     sources = _field(paper, "source", {}) or {}
 
-    def add(claim: str, group: str, paper_value: float, ours: pd.DataFrame, percent: bool) -> None:
+    def add(claim: str, group: str, paper_value: float, ours: pd.DataFrame, percent: bool,
+            level: str = "") -> None:
         fmt = _percent if percent else _number
         # "convergence_episode.fig11" first, then its group "convergence_episode".
         source = sources.get(group, sources.get(group.split(".")[0], ""))
+        settled = "–"
         if ours.empty:
             mean = low = high = math.nan
             n_seeds = 0
@@ -105,10 +107,12 @@ def claims_table(paper: Any, wins: pd.DataFrame, convergence: pd.DataFrame) -> p
             record = ours.iloc[0]
             mean, low, high = (float(record[k]) for k in ("mean", "ci_low", "ci_high"))
             n_seeds = int(record["n_seeds"])
+            if level and "level" in record and not math.isnan(float(record["level"])):
+                settled = level.format(float(record["level"]))
         rows.append({"claim": claim, "paper": fmt(float(paper_value)), "ours (mean)": fmt(mean),
                      "95% CI": "–" if math.isnan(low) else f"[{fmt(low)}, {fmt(high)}]",
                      "seeds": n_seeds, "agrees": _agrees(float(paper_value), low, high),
-                     "source": source})
+                     "settles at": settled, "source": source})
 
     win_rates = _field(paper, "win_rate_vs_expert", {}) or {}
     vs_expert = wins[(wins["experiment"] == "fig11") & (wins["opponent"] == "expert")]
@@ -120,7 +124,8 @@ def claims_table(paper: Any, wins: pd.DataFrame, convergence: pd.DataFrame) -> p
     ours11 = convergence[convergence["figure"] == "fig11"]
     for algo in _ordered(fig11):
         add(f"Fig. 11 convergence episode, {display_name(algo)}", "convergence_episode.fig11",
-            fig11[algo], ours11[ours11["algo"] == algo], percent=False)
+            fig11[algo], ours11[ours11["algo"] == algo], percent=False,
+            level="{:.1f} wins / 100")
     fig10 = _field(episodes, "fig10", {}) or {}
     ours10 = convergence[convergence["figure"] == "fig10"]
     for scenario in sorted(fig10, key=_scenario_key):
@@ -128,9 +133,10 @@ def claims_table(paper: Any, wins: pd.DataFrame, convergence: pd.DataFrame) -> p
         for algo in _ordered(fig10[scenario]):
             add(f"Fig. 10 convergence episode, {display_name(algo)}, {key[3:]}",
                 "convergence_episode.fig10", fig10[scenario][algo],
-                ours10[(ours10["scenario"] == key) & (ours10["algo"] == algo)], percent=False)
+                ours10[(ours10["scenario"] == key) & (ours10["algo"] == algo)], percent=False,
+                level="return {:.3f}")
     return pd.DataFrame(rows, columns=["claim", "paper", "ours (mean)", "95% CI", "seeds",
-                                       "agrees", "source"])
+                                       "agrees", "settles at", "source"])
 
 
 def _ordered(mapping: Mapping[str, Any]) -> list[str]:
@@ -275,7 +281,9 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
     lines += ["## The paper's claims beside ours", "", AGREEMENT_RULE, "",
               "Win rates are the final win rate (mean over the last "
               f"{stats.FINAL_WINDOW:.0%} of the checkpoints) per seed; convergence "
-              "episodes follow the definition at the end of this report.", ""]
+              "episodes follow the definition at the end of this report, and \"settles at\" "
+              "is the level L the series converge to (mean over seeds): a curve that stays "
+              "flat converges at once, whatever its level.", ""]
     if paper is None:
         lines += [f"Not compared: {paper_note}.", ""]
     else:

@@ -149,16 +149,10 @@ def machine_description() -> dict[str, Any]:
     import numpy
     import torch as th
 
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from benchmark.machine import cpu_model
+
     return {
-        "cpu": cpu,
+        "cpu": cpu_model(),
         "logical_cpus": os.cpu_count(),
         "gpu": th.cuda.get_device_name(0) if th.cuda.is_available() else None,
         "python": platform.python_version(),
@@ -248,11 +242,9 @@ def run(args: argparse.Namespace) -> int:
     if failed:
         console.print(f"[red]{len(failed)} run(s) failed:[/red] {', '.join(failed)}")
     if not args.no_report:
-        from benchmark.perf_reproduce import write_perf_section
         from benchmark.report import build_report
 
         report = build_report(args.runs, args.out)
-        write_perf_section(args.runs, args.out / "perf.md")
         console.print(f"report: {report}")
     return 1 if failed else 0
 

@@ -219,6 +219,19 @@ def smooth(values: ArrayLike, window: int) -> np.ndarray:
     return (cumulative[ends] - cumulative[starts]) / (ends - starts)
 
 
+def series_level(values: ArrayLike, tail: float = CONVERGENCE_TAIL) -> float:
+    """The level a series settles at: the mean of its last ``tail`` fraction (>= 1 point).
+
+    Reported beside every convergence episode, since converging says nothing of where to:
+    a curve flat at zero wins has converged at its first point.
+    """
+    y = np.asarray(values, dtype=float).ravel()
+    if y.size == 0:
+        return math.nan
+    n_tail = max(1, math.ceil(tail * y.size - 1e-9))
+    return float(y[-n_tail:].mean())
+
+
 def convergence_episode(episodes: ArrayLike, values: ArrayLike, band: float = CONVERGENCE_BAND,
                         tail: float = CONVERGENCE_TAIL) -> float:
     """The first episode from which the series stays near its final level.
@@ -245,8 +258,7 @@ def convergence_episode(episodes: ArrayLike, values: ArrayLike, band: float = CO
     value_range = float(y.max() - y.min())
     if value_range == 0.0:
         return float(x[0])
-    n_tail = max(1, math.ceil(tail * y.size - 1e-9))
-    level = float(y[-n_tail:].mean())
+    level = series_level(y, tail)
     inside = np.abs(y - level) <= band * value_range * (1.0 + 1e-12)
     if not inside[-1]:
         return math.nan

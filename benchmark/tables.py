@@ -124,10 +124,11 @@ def fig11_convergence_per_seed(results: Results, opponent: str = "expert") -> pd
         _, episodes, wins, seeds = fig11_series(results, algo, opponent)
         window = stats.fig11_smoothing_window(wins.shape[1])
         for i, seed in enumerate(seeds):
-            rows.append({"algo": algo, "seed": seed, "convergence_episode":
-                         stats.convergence_episode(
-                             episodes[i], stats.smooth(wins[i], window))})
-    return pd.DataFrame(rows, columns=["algo", "seed", "convergence_episode"])
+            smoothed = stats.smooth(wins[i], window)
+            rows.append({"algo": algo, "seed": seed,
+                         "convergence_episode": stats.convergence_episode(episodes[i], smoothed),
+                         "level": stats.series_level(smoothed)})
+    return pd.DataFrame(rows, columns=["algo", "seed", "convergence_episode", "level"])
 
 
 def fig10_convergence_per_seed(results: Results) -> pd.DataFrame:
@@ -140,14 +141,17 @@ def fig10_convergence_per_seed(results: Results) -> pd.DataFrame:
             for i, seed in enumerate(seeds):
                 rows.append({"scenario": scenario, "algo": algo, "seed": seed,
                              "convergence_episode": stats.convergence_episode(episodes,
-                                                                              smoothed[i])})
-    return pd.DataFrame(rows, columns=["scenario", "algo", "seed", "convergence_episode"])
+                                                                              smoothed[i]),
+                             "level": stats.series_level(smoothed[i])})
+    return pd.DataFrame(rows, columns=["scenario", "algo", "seed", "convergence_episode",
+                                       "level"])
 
 
 def convergence_table(results: Results) -> pd.DataFrame:
     """Convergence episode per figure, scenario and algo: mean over the seeds that
     converged, 95 % bootstrap CI, n_seeds and n_converged (a seed whose series never
-    settles within the band is counted in n_seeds, not in the mean)."""
+    settles within the band is counted in n_seeds, not in the mean), and the mean level
+    the series settle at (Fig. 11: wins per 100 rounds; Fig. 10: normalised return)."""
     rows = []
     fig11 = fig11_convergence_per_seed(results)
     fig10 = fig10_convergence_per_seed(results)
@@ -156,17 +160,18 @@ def convergence_table(results: Results) -> pd.DataFrame:
               for scenario in FIG10_SCENARIOS]
     for figure, scenario, frame in parts:
         for algo in ALGOS:
-            values = frame.loc[frame["algo"] == algo].sort_values("seed")[
-                "convergence_episode"].to_numpy(dtype=float)
+            chosen = frame.loc[frame["algo"] == algo].sort_values("seed")
+            values = chosen["convergence_episode"].to_numpy(dtype=float)
             if values.size == 0:
                 continue
             summary = _summary(values)
             rows.append({"figure": figure, "scenario": scenario, "algo": algo,
                          "mean": summary["mean"], "ci_low": summary["ci_low"],
                          "ci_high": summary["ci_high"], "n_seeds": summary["n_seeds"],
-                         "n_converged": int(np.sum(~np.isnan(values)))})
+                         "n_converged": int(np.sum(~np.isnan(values))),
+                         "level": float(chosen["level"].mean())})
     columns = ["figure", "scenario", "algo", "mean", "ci_low", "ci_high", "n_seeds",
-               "n_converged"]
+               "n_converged", "level"]
     frame = pd.DataFrame(rows, columns=columns)
     return frame.reset_index(drop=True)
 

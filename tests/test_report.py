@@ -228,6 +228,9 @@ def test_convergence_table(runs: Path) -> None:
     her_9b = table.loc[("fig10", "fig9b", "lstm_dqn_her")]
     assert (her_9b["mean"], her_9b["ci_low"], her_9b["ci_high"]) == (25.0, 25.0, 25.0)
     assert ("fig11", "fig9c", "dueling_dqn") not in table.index
+    # the level each series settles at: the mean of its last CONVERGENCE_TAIL
+    assert table.loc[("fig10", "fig9a", "lstm_dqn"), "level"] == pytest.approx(1.0)
+    assert table["level"].notna().all()
 
 
 def test_fig10_series_keeps_only_episodes_every_seed_reached(runs: Path) -> None:
@@ -278,8 +281,9 @@ def test_report_compares_with_the_paper(built: tuple[Path, list]) -> None:
     assert "| Fig. 11 convergence episode, DDQN | 300.0 | 0.0 | [0.0, 0.0] | 4 | no |" in text
     assert "| Fig. 10 convergence episode, LSTM-DQN-HER, 9b | 250.0 | 25.0 | [25.0, 25.0]" in text
     assert "| Fig. 10 convergence episode, LSTM-DQN, 9a | 700.0 | 54.0 | [54.0, 54.0]" in text
-    assert "[40.0 %, 40.0 %] | 2 | yes | Fig. 11 text |" in text
-    assert "| 4 | no | Section 5 |" in text and "| 2 | no | Fig. 10 text |" in text
+    assert "[40.0 %, 40.0 %] | 2 | yes | – | Fig. 11 text |" in text
+    assert "| 4 | no | 37.5 wins / 100 | Section 5 |" in text
+    assert "| 2 | no | return 1.000 | Fig. 10 text |" in text
     assert report.AGREEMENT_RULE in text and "The paper's hardware: one test CPU." in text
 
 

@@ -65,7 +65,12 @@ def test_smoke_reproduce_writes_every_output(smoke: tuple[Path, Path, str]) -> N
     report = (out / "REPORT.md").read_text()
     assert "bench reproduce fig10 fig11 fig12 --profile smoke" in report
     assert "LSTM-DQN-HER" in report and ("| yes |" in report or "| no |" in report)
-    assert "bench reproduce --profile smoke" in (out / "perf.md").read_text()
+    perf = subprocess.run(_bench("perf", "reproduce", "--runs", str(runs), "--markdown",
+                                 str(out / "perf.md")), capture_output=True, text=True)
+    assert perf.returncode == 0, perf.stderr[-2000:]
+    section = (out / "perf.md").read_text()
+    assert "bench reproduce --profile smoke" in section and "gradient updates" in section
+    assert "Projected `paper` profile" in section
     manifest = json.loads((runs / "manifest.json").read_text())
     assert manifest["profile"] == "smoke" and manifest["seeds"] == [0]
     assert len(manifest["runs"]) == 15  # 5 algorithms x (9a, 9b, 9c); fig12 reuses fig10's

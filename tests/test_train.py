@@ -1,0 +1,126 @@
+"""``bench train``: the run directory, the episode log, determinism and restarts."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from benchmark.configs import (
+    Experiment,
+    load_experiment,
+    load_hyperparams,
+    load_profile,
+    parse_overrides,
+    resolve_run,
+)
+from benchmark.runs import EPISODE_COLUMNS, RunPaths, read_json
+from benchmark.train import train_run
+from envs.info import REWARD_TERMS
+
+TINY = ["timesteps=1200", "checkpoint_every=400", "learning_starts=300", "batch_size=16",
+        "policy_kwargs.net_arch=[16]", "evaluation.rounds=4"]
+
+
+def _config(algo: str = "dqn", extra: list[str] | None = None) -> dict[str, Any]:
+    experiment = load_experiment("fig11")
+    assert isinstance(experiment, Experiment)
+    overrides = TINY if algo == "dqn" else [t for t in TINY if "net_arch" not in t] + [
+        "lstm_hidden_size=16", "fc_before=[16]", "fc_after=[16]", "sequence_length=10",
+        "train_freq=50"]
+    return resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
+                       load_hyperparams(), parse_overrides([*overrides, *(extra or [])]))
+
+
+@pytest.fixture(scope="module")
+def dqn_run(tmp_path_factory: pytest.TempPathFactory) -> RunPaths:
+    paths = RunPaths(tmp_path_factory.mktemp("train") / "run")
+    train_run(_config(), paths)
+    return paths
+
+
+def test_run_directory(dqn_run: RunPaths) -> None:
+    assert dqn_run.load_config() == _config()
+    assert [step for step, _ in dqn_run.checkpoints()] == [400, 800, 1200]
+    done = read_json(dqn_run.train_done)
+    assert done["timesteps"] == 1200 and done["episodes"] > 0
+    parts = done["gradient_s"] + done["env_s"] + done["checkpoint_s"] + done["other_s"]
+    assert parts == pytest.approx(done["wall_s"]) and done["gradient_s"] > 0
+    assert any(dqn_run.tb_dir.glob("events.out.tfevents.*"))
+    with zipfile.ZipFile(dqn_run.checkpoint(1200)) as archive:
+        assert "policy.pth" in archive.namelist()
+
+
+def test_episode_log(dqn_run: RunPaths) -> None:
+    frame = pd.read_csv(dqn_run.episodes_csv)
+    assert tuple(frame.columns) == EPISODE_COLUMNS
+    assert frame["episode"].tolist() == list(range(1, len(frame) + 1))
+    assert frame["timesteps"].is_monotonic_increasing and frame["timesteps"].max() <= 1200
+    # episode lengths add up to the decision count at each episode's end
+    assert (frame["length"].cumsum() == frame["timesteps"]).all()
+    np.testing.assert_allclose(frame["return"], frame["r_env"] + frame["r_shape"])
+    np.testing.assert_allclose(frame["normalised_return"], (frame["return"] + 1000) / 2000)
+    assert set(frame["outcome"]) <= {"win", "loss", "draw"}
+    assert set(REWARD_TERMS) <= set(frame.columns)
+    # a loss by a kill leaves red with no health, a win leaves blue with none
+    kills = frame[frame["end_reason"] == "kill"]
+    assert (kills.loc[kills["outcome"] == "loss", "final_health_red"] == 0).all()
+    assert (kills.loc[kills["outcome"] == "win", "final_health_blue"] == 0).all()
+    for step, _ in dqn_run.checkpoints():
+        meta = read_json(dqn_run.checkpoint_meta(step))
+        assert meta["episodes"] == int((frame["timesteps"] <= step).sum())
+
+
+@pytest.mark.parametrize("algo", ["dqn", "lstm_dqn"])
+def test_same_config_same_run(algo: str, tmp_path: Path, dqn_run: RunPaths) -> None:
+    import torch as th
+
+    if algo == "dqn":
+        first = dqn_run
+    else:
+        first = RunPaths(tmp_path / "a")
+        train_run(_config(algo), first)
+    second = RunPaths(tmp_path / "b")
+    train_run(_config(algo), second)
+    pd.testing.assert_frame_equal(pd.read_csv(first.episodes_csv),
+                                  pd.read_csv(second.episodes_csv))
+
+    def weights(paths: RunPaths) -> dict[str, th.Tensor]:
+        with zipfile.ZipFile(paths.checkpoints()[-1][1]) as archive, \
+                archive.open("policy.pth") as handle:
+            return th.load(handle, map_location="cpu")
+
+    a, b = weights(first), weights(second)
+    assert a.keys() == b.keys() and all(th.equal(a[k], b[k]) for k in a)
+
+
+def test_unfinished_run_starts_over(tmp_path: Path) -> None:
+    paths = RunPaths(tmp_path / "run")
+    paths.checkpoints_dir.mkdir(parents=True)
+    stale = paths.checkpoint(9000)
+    stale.write_bytes(b"left by a run that was killed")
+    train_run(_config(extra=["timesteps=400"]), paths)
+    assert not stale.exists() and [s for s, _ in paths.checkpoints()] == [400]
+    before = paths.train_done.stat().st_mtime_ns
+    train_run(_config(extra=["timesteps=400"]), paths)  # finished: nothing is redone
+    assert paths.train_done.stat().st_mtime_ns == before
+
+
+def test_cli_rejects_bad_input(tmp_path: Path) -> None:
+    def bench(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "benchmark.cli", "train", *args,
+                               "--runs", str(tmp_path)], capture_output=True, text=True)
+
+    bad = bench("dqn", "--set", "learning_rat=0.1")
+    assert bad.returncode == 2 and "learning_rat" in bad.stdout and "allowed" in bad.stdout
+    bad = bench("dqn", "--profile", "huge")
+    assert bad.returncode == 2 and "allowed: smoke, quick, paper" in bad.stdout
+    bad = bench("rainbow")
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr
+    assert not any(tmp_path.iterdir())  # nothing was written
