@@ -19,7 +19,7 @@ test: $(STAMP)
 # Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
 ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
 
-# The paper's experiments at the `quick` profile (about 40 minutes on 2 cores; resumable:
+# The paper's experiments at the `quick` profile (about 26 minutes on 2 cores; resumable:
 # re-running skips finished runs), then the expert match-ups and the performance figures.
 reproduce: $(STAMP)
 	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile quick --jobs 2 --out reports

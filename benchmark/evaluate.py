@@ -213,7 +213,10 @@ def evaluate_run(
     run: RunPaths, opponents: Sequence[str] | str | None = None, rounds: int | None = None,
     seed: int | None = None, progress: Progress | None = None,
 ) -> list[dict[str, Any]]:
-    """Evaluate every checkpoint of ``run`` that has no ``eval/step_K.json`` yet.
+    """Evaluate every checkpoint of ``run`` that has no ``eval/step_K.json`` for these settings.
+
+    A stored result made with other opponents, rounds or seed does not count: it is
+    evaluated again and replaced, so ``eval/`` never mixes settings between checkpoints.
 
     Each result is written atomically as soon as it is done, so a kill loses at most the
     checkpoint in hand. Returns the records of every checkpoint in step order (the stored
@@ -231,8 +234,9 @@ def evaluate_run(
     evaluated = 0
     for done, (timesteps, path) in enumerate(checkpoints, start=1):
         target = run.evaluation(timesteps)
-        if target.exists():
-            records.append(read_json(target))
+        stored = read_json(target) if target.exists() else None
+        if stored is not None and _same_settings(stored, chosen, n, s):
+            records.append(stored)
         else:
             record = evaluate_checkpoint(run, path, chosen, n, s)
             write_json_atomic(target, record)
@@ -244,6 +248,11 @@ def evaluate_run(
         write_json_atomic(run.eval_done, {"wall_s": time.perf_counter() - started,
                                           "checkpoints": len(records)})
     return records
+
+
+def _same_settings(record: dict[str, Any], opponents: list[str], rounds: int, seed: int) -> bool:
+    return (list(record.get("opponents", {})) == list(opponents)
+            and record.get("rounds") == rounds and record.get("seed") == seed)
 
 
 # ---------------------------------------------------------------------------- output

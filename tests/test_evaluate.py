@@ -225,6 +225,13 @@ def test_evaluate_run_writes_each_checkpoint_once_and_resumes(
     assert os.stat(run.evaluation(100)).st_mtime_ns == mtime
     assert again == records  # deterministic: the re-evaluation gives the same result
 
+    # Other settings: every stored result is replaced, none is mixed in.
+    evaluated.clear()
+    other = evaluate.evaluate_run(run, opponents=["random"], rounds=3)
+    assert evaluated == ["step_0000100", "step_0000300"]
+    assert all(set(r["opponents"]) == {"random"} and r["rounds"] == 3 for r in other)
+    assert read_json(run.evaluation(100)) == other[0]
+
 
 def test_eval_done_waits_for_a_finished_run(runs: dict[str, RunPaths], tmp_path: Path) -> None:
     source = runs["dqn"]
