@@ -102,16 +102,18 @@ def claims_table(paper: Any, wins: pd.DataFrame, convergence: pd.DataFrame) -> p
         settled = "–"
         if ours.empty:
             mean = low = high = math.nan
-            n_seeds = 0
+            seeds = "0"
         else:
             record = ours.iloc[0]
             mean, low, high = (float(record[k]) for k in ("mean", "ci_low", "ci_high"))
-            n_seeds = int(record["n_seeds"])
+            seeds = str(int(record["n_seeds"]))
+            if "n_converged" in record:  # the mean is over the seeds that converged
+                seeds = f"{int(record['n_converged'])} of {seeds}"
             if level and "level" in record and not math.isnan(float(record["level"])):
                 settled = level.format(float(record["level"]))
         rows.append({"claim": claim, "paper": fmt(float(paper_value)), "ours (mean)": fmt(mean),
                      "95% CI": "–" if math.isnan(low) else f"[{fmt(low)}, {fmt(high)}]",
-                     "seeds": n_seeds, "agrees": _agrees(float(paper_value), low, high),
+                     "seeds": seeds, "agrees": _agrees(float(paper_value), low, high),
                      "settles at": settled, "source": source})
 
     win_rates = _field(paper, "win_rate_vs_expert", {}) or {}

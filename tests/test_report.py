@@ -277,13 +277,14 @@ def test_report_compares_with_the_paper(built: tuple[Path, list]) -> None:
     assert ("| Fig. 11 win rate vs expert, LSTM-DQN-HER | 60.0 % | 50.0 % | [50.0 %, 50.0 %] "
             "| 2 | no |") in text
     assert "| Fig. 11 win rate vs expert, Dueling DQN | 45.0 % | – | – | 0 | n/a |" in text
-    assert "| Fig. 11 convergence episode, DQN | 400.0 | 405.0 | [400.0, 410.0] | 2 | yes |" in text
-    assert "| Fig. 11 convergence episode, DDQN | 300.0 | 0.0 | [0.0, 0.0] | 4 | no |" in text
+    assert ("| Fig. 11 convergence episode, DQN | 400.0 | 405.0 | [400.0, 410.0] | 2 of 2 | yes |"
+            in text)
+    assert "| Fig. 11 convergence episode, DDQN | 300.0 | 0.0 | [0.0, 0.0] | 4 of 4 | no |" in text
     assert "| Fig. 10 convergence episode, LSTM-DQN-HER, 9b | 250.0 | 25.0 | [25.0, 25.0]" in text
     assert "| Fig. 10 convergence episode, LSTM-DQN, 9a | 700.0 | 54.0 | [54.0, 54.0]" in text
     assert "[40.0 %, 40.0 %] | 2 | yes | – | Fig. 11 text |" in text
-    assert "| 4 | no | 37.5 wins / 100 | Section 5 |" in text
-    assert "| 2 | no | return 1.000 | Fig. 10 text |" in text
+    assert "| 4 of 4 | no | 37.5 wins / 100 | Section 5 |" in text
+    assert "| 2 of 2 | no | return 1.000 | Fig. 10 text |" in text
     assert report.AGREEMENT_RULE in text and "The paper's hardware: one test CPU." in text
 
 
