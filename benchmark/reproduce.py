@@ -172,15 +172,18 @@ def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],
     for result in results:
         per_run[result["label"]] = {k: result[k] for k in ("train_wall_s", "eval_wall_s",
                                                             "timesteps", "root")}
+    # Runs of earlier invocations stay stored, so the manifest names all of them.
+    seeds = sorted({*previous.get("seeds", []), *seeds})
+    experiments = list(dict.fromkeys([*previous.get("experiments", []), *args.experiments]))
     history = list(previous.get("invocations", []))
     history.append({"command": args.command_line, "started_utc": started, "wall_s": wall_s,
                     "runs_finished": len(results), "runs_failed": failed})
     manifest = {
         "profile": args.profile,
         "seeds": seeds,
-        "experiments": list(args.experiments),
+        "experiments": experiments,
         "jobs": args.jobs,
-        "command": f"bench reproduce {' '.join(args.experiments)} --profile {args.profile} "
+        "command": f"bench reproduce {' '.join(experiments)} --profile {args.profile} "
                    f"--seeds {' '.join(str(s) for s in seeds)} --jobs {args.jobs}",
         "started_utc": history[0]["started_utc"],
         "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
