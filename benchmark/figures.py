@@ -19,8 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from benchmark import stats  # noqa: E402
+from benchmark.report_file import write_file_atomic  # noqa: E402
 from benchmark.results import ALGOS, OPPONENTS, Results, display_name  # noqa: E402
-from benchmark.runs import write_bytes_atomic  # noqa: E402
 from benchmark.tables import FIG11_SCENARIO, fig10_series, fig11_series  # noqa: E402
 
 DPI: int = 120
@@ -36,7 +36,7 @@ SCENARIO_TITLES: dict[str, str] = {"fig9a": "Fig. 9a (disadvantageous start)",
 def _save(fig: plt.Figure, path: Path | str) -> Path:
     """Write ``fig`` as PNG atomically, without metadata that changes between runs."""
     try:
-        return write_bytes_atomic(path, lambda tmp: fig.savefig(
+        return write_file_atomic(path, lambda tmp: fig.savefig(
             tmp, format="png", dpi=DPI, metadata={"Software": None}))
     finally:
         plt.close(fig)

@@ -17,8 +17,8 @@ from typing import Any
 
 import pandas as pd
 
-from benchmark.report_file import update_section
-from benchmark.runs import RunPaths, read_json
+from benchmark.report_file import markdown_table, update_section
+from benchmark.runs import read_json
 
 PARTS: tuple[tuple[str, str], ...] = (
     ("env_s", "environment steps (game physics, sensors, expert opponent)"),
@@ -31,23 +31,17 @@ PARTS: tuple[tuple[str, str], ...] = (
 
 def run_costs(runs_root: Path | str) -> pd.DataFrame:
     """One row per finished run: its config keys and the measured seconds of each part."""
-    rows = []
-    for done in sorted(Path(runs_root).glob("*/*/*/seed_*/train_done.json")):
-        paths = RunPaths(done.parent)
-        config = paths.load_config()
-        trained = read_json(done)
-        evaluated = read_json(paths.eval_done) if paths.eval_done.is_file() else {}
-        rows.append({
-            "experiment": config["experiment"], "algo": config["algo"],
-            "scenario": config["scenario"], "seed": config["seed"],
-            "profile": config["profile"], "timesteps": trained["timesteps"],
-            "checkpoints": len(paths.checkpoints()),
-            "opponents": len(config["evaluation"]["opponents"]),
-            "train_s": trained["wall_s"], "env_s": trained["env_s"],
-            "gradient_s": trained["gradient_s"], "other_s": trained["other_s"],
-            "checkpoint_s": trained["checkpoint_s"], "eval_s": evaluated.get("wall_s", 0.0),
-        })
-    return pd.DataFrame(rows)
+    from benchmark.results import TIMING_KEYS, load_results
+
+    runs = load_results(runs_root).runs
+    runs = runs[runs["trained"]]
+    costs = runs[["experiment", "algo", "scenario", "seed", "profile", *TIMING_KEYS]].copy()
+    costs["timesteps"] = runs["train_timesteps"].astype(int)
+    costs["checkpoints"] = runs["n_checkpoints"]
+    costs["opponents"] = runs["n_opponents"]
+    costs["train_s"] = runs["train_wall_s"]
+    costs["eval_s"] = runs["eval_wall_s"].fillna(0.0)
+    return costs.reset_index(drop=True)
 
 
 def project_paper(costs: pd.DataFrame, paper_timesteps: int, paper_runs_per_algo: dict[str, int],
@@ -79,13 +73,9 @@ def project_paper(costs: pd.DataFrame, paper_timesteps: int, paper_runs_per_algo
 
 
 def _markdown(frame: pd.DataFrame, floats: str = "{:.3g}") -> str:
-    header = "| " + " | ".join(frame.columns) + " |"
-    rule = "|" + "|".join("---" for _ in frame.columns) + "|"
-    lines = [header, rule]
-    for _, row in frame.iterrows():
-        cells = [floats.format(v) if isinstance(v, float) else str(v) for v in row]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    rows = ([floats.format(v) if isinstance(v, float) else v for v in row]
+            for row in frame.itertuples(index=False))
+    return "\n".join(markdown_table(frame.columns, rows))
 
 
 def perf_text(runs_root: Path | str) -> str | None:

@@ -21,13 +21,12 @@ import json
 import math
 import sys
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from benchmark.report_file import write_atomic
+from benchmark.report_file import markdown_table, write_atomic
 from envs.experts import EXPERT_NAMES, make_opponent
 from envs.outcomes import (
     BLUE_WIN,
@@ -230,12 +229,6 @@ def render_match(result: MatchResult) -> None:
     )
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> list[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return lines
-
-
 def build_report(rounds: int = 100, seed: int = 0, progress: bool = True) -> str:
     """The Markdown of ``reports/experts.md``: every match played afresh."""
     started = time.perf_counter()
@@ -261,8 +254,8 @@ def build_report(rounds: int = 100, seed: int = 0, progress: bool = True) -> str
             rows.append([posture, blue, r.weapon_zone, r.wins(RED), r.wins(BLUE), r.draws,
                          r.crashes(RED), r.crashes(BLUE), f"{np.mean(r.length_s):.1f}",
                          _reasons(r)])
-    lines += _table(["posture", "blue", "zone", "W", "L", "D", "red crashes", "blue crashes",
-                     "mean length (s)", "end reasons"], rows)
+    lines += markdown_table(["posture", "blue", "zone", "W", "L", "D", "red crashes",
+                             "blue crashes", "mean length (s)", "end reasons"], rows)
     lines += ["", "Mean red wins over the three postures: " + ", ".join(
         f"{b} {np.mean(w):.1f}" for b, w in mean_wins.items()) + ".", ""]
 
@@ -283,8 +276,8 @@ def build_report(rounds: int = 100, seed: int = 0, progress: bool = True) -> str
                 rows.append([posture, f"{red} vs {blue}", variant, f"{r.kill_rate:.2f}",
                              r.wins(RED), r.wins(BLUE), r.draws, r.crashes(RED) + r.crashes(BLUE),
                              f"{np.mean(r.length_s):.1f}"])
-    lines += _table(["posture", "red vs blue", "zone", "kill rate", "W", "L", "D", "crashes",
-                     "mean length (s)"], rows)
+    lines += markdown_table(["posture", "red vs blue", "zone", "kill rate", "W", "L", "D",
+                             "crashes", "mean length (s)"], rows)
     lines += ["", "Expert vs expert over the three postures "
               f"({len(POSTURES) * rounds} rounds): " + ", ".join(
                   f"{v} {sum(k) / (len(k) * rounds):.3f} ({', '.join(str(x) for x in k)} kills)"

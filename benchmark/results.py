@@ -5,7 +5,9 @@
 
 - ``runs``: one row per run directory, finished or not: experiment, algo, scenario, seed,
   path, trained (``train_done.json`` present), evaluated (``eval_done.json`` present),
-  profile, train_wall_s, train_timesteps, train_episodes, finished_utc, n_evaluations.
+  profile, train_wall_s, train_timesteps, train_episodes, finished_utc, n_evaluations,
+  the training time split (gradient_s, env_s, checkpoint_s, other_s), eval_wall_s,
+  n_checkpoints and n_opponents (evaluation opponents of the run's config).
 - ``episodes``: every ``episodes.csv`` row of the trained runs, plus experiment, algo,
   scenario, seed.
 - ``evaluations``: one row per (evaluated checkpoint, opponent) of the evaluated runs:
@@ -46,20 +48,25 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from benchmark.configs import ALGORITHM_ORDER
 from benchmark.runs import EPISODE_COLUMNS, RunPaths, read_json
+from envs.experts import EXPERT_NAMES
 
-ALGOS: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "lstm_dqn_her")
+ALGOS: tuple[str, ...] = ALGORITHM_ORDER
 """The algorithms in the paper's order."""
 DISPLAY_NAMES: dict[str, str] = {
     "dqn": "DQN", "ddqn": "DDQN", "dueling_dqn": "Dueling DQN", "lstm_dqn": "LSTM-DQN",
     "lstm_dqn_her": "LSTM-DQN-HER",
 }
-OPPONENTS: tuple[str, ...] = ("expert", "pursuit", "evade", "straight", "random")
+OPPONENTS: tuple[str, ...] = EXPERT_NAMES
 
 KEYS: tuple[str, ...] = ("experiment", "algo", "scenario", "seed")
+# The split of a run's training wall time recorded in ``train_done.json``.
+TIMING_KEYS: tuple[str, ...] = ("gradient_s", "env_s", "checkpoint_s", "other_s")
 RUN_COLUMNS: tuple[str, ...] = (*KEYS, "path", "trained", "evaluated", "profile",
                                 "train_wall_s", "train_timesteps", "train_episodes",
-                                "finished_utc", "n_evaluations")
+                                "finished_utc", "n_evaluations", *TIMING_KEYS,
+                                "eval_wall_s", "n_checkpoints", "n_opponents")
 EVALUATION_COLUMNS: tuple[str, ...] = (
     *KEYS, "timesteps", "episodes", "opponent", "wins", "losses", "draws", "rounds",
     "win_rate", "hits_red", "hits_blue", "mean_kill_time_s", "mean_length", "crashes_red",
@@ -116,10 +123,12 @@ def _identity(path: Path) -> dict[str, Any]:
     """experiment, algo, scenario, seed of a run: from its config, else from its path."""
     experiment, algo, scenario = path.parts[-4:-1]
     identity: dict[str, Any] = {"experiment": experiment, "algo": algo, "scenario": scenario,
-                                "seed": int(_SEED_DIR.match(path.name)[1]), "profile": None}
+                                "seed": int(_SEED_DIR.match(path.name)[1]), "profile": None,
+                                "n_opponents": 0}
     config_path = path / "config.json"
     if config_path.is_file():
         config = read_json(config_path)
+        identity["n_opponents"] = len((config.get("evaluation") or {}).get("opponents", []))
         for key in (*KEYS, "profile"):
             if config.get(key) is not None:
                 identity[key] = config[key]
@@ -165,6 +174,12 @@ def load_results(runs_root: Path | str) -> Results:
             "train_episodes": done.get("episodes") if done else None,
             "finished_utc": done.get("finished_utc") if done else None,
             "n_evaluations": len(evaluations),
+            **{key: float(done[key]) if done and key in done else math.nan
+               for key in TIMING_KEYS},
+            "eval_wall_s": (float(read_json(paths.eval_done).get("wall_s", 0.0)) if evaluated
+                            else math.nan),
+            "n_checkpoints": len(paths.checkpoints()),
+            "n_opponents": identity.pop("n_opponents"),
         })
         if done is not None and paths.episodes_csv.is_file():
             frame = pd.read_csv(paths.episodes_csv)

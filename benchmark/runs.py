@@ -19,14 +19,12 @@ leaves either the old file or the new one, never half of one. A run without
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from benchmark.report_file import write_atomic
 from envs.info import REWARD_TERMS
 
 EPISODE_COLUMNS: tuple[str, ...] = (
@@ -51,26 +49,9 @@ def step_name(timesteps: int) -> str:
     return f"step_{int(timesteps):07d}"
 
 
-def write_bytes_atomic(path: Path | str, write: Callable[[Path], None]) -> Path:
-    """Call ``write(temporary_path)`` and move the result onto ``path`` in one step."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
-                                         suffix=target.suffix)
-    os.close(handle)
-    try:
-        write(Path(temporary))
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    return target
-
-
 def write_json_atomic(path: Path | str, obj: Any) -> Path:
     """``obj`` as indented JSON at ``path``, atomically."""
-    text = json.dumps(obj, indent=2, sort_keys=False) + "\n"
-    return write_bytes_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    return write_atomic(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
 def read_json(path: Path | str) -> Any:

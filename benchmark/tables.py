@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from benchmark import stats
-from benchmark.report_file import write_atomic
+from benchmark.report_file import markdown_table, write_atomic
 from benchmark.results import ALGOS, OPPONENTS, Results, display_name
 
 FIG10_SCENARIOS: tuple[str, ...] = ("fig9a", "fig9b")
@@ -214,11 +214,8 @@ def _cell(value: object, digits: int) -> str:
 def to_markdown(frame: pd.DataFrame, digits: int = 3) -> str:
     """A GitHub-flavoured Markdown table of ``frame``: algorithm ids shown by their
     paper names, floats with ``digits`` decimals, NaN as an en dash."""
-    header = [str(c) for c in frame.columns]
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    for record in frame.itertuples(index=False):
-        lines.append("| " + " | ".join(_cell(v, digits) for v in record) + " |")
-    return "\n".join(lines) + "\n"
+    rows = ([_cell(v, digits) for v in record] for record in frame.itertuples(index=False))
+    return "\n".join(markdown_table(frame.columns, rows)) + "\n"
 
 
 def write_table(frame: pd.DataFrame, folder: Path | str, name: str,

@@ -24,11 +24,11 @@ import numpy as np
 import pandas as pd
 from stable_baselines3.common.callbacks import BaseCallback
 
+from benchmark.report_file import write_file_atomic
 from benchmark.runs import (
     EPISODE_COLUMNS,
     RunPaths,
     read_json,
-    write_bytes_atomic,
     write_json_atomic,
 )
 from envs.info import REWARD_TERMS
@@ -140,7 +140,7 @@ class EpisodeLog(BaseCallback):
     def save_checkpoint(self) -> None:
         start = time.perf_counter()
         steps = self.num_timesteps
-        write_bytes_atomic(self.paths.checkpoint(steps), lambda tmp: self.model.save(tmp))
+        write_file_atomic(self.paths.checkpoint(steps), lambda tmp: self.model.save(tmp))
         write_json_atomic(self.paths.checkpoint_meta(steps),
                           {"timesteps": steps, "episodes": len(self.rows)})
         self.write_episodes()
@@ -148,7 +148,7 @@ class EpisodeLog(BaseCallback):
 
     def write_episodes(self) -> None:
         frame = pd.DataFrame(self.rows, columns=list(EPISODE_COLUMNS))
-        write_bytes_atomic(self.paths.episodes_csv, lambda tmp: frame.to_csv(tmp, index=False))
+        write_file_atomic(self.paths.episodes_csv, lambda tmp: frame.to_csv(tmp, index=False))
 
 
 def train_run(config: dict[str, Any], paths: RunPaths,

@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.runs import RunPaths, is_recurrent, load_model, make_env, write_bytes_atomic
+from benchmark.report_file import write_file_atomic
+from benchmark.runs import RunPaths, is_recurrent, load_model, make_env
 from envs.dynamics import H, X, Y
 from envs.tacview import RoundRecord
 
@@ -159,7 +160,7 @@ def plot_round_3d(record: RoundRecord, path: Path | str, title: str) -> Path:
     labels.append("ground track")
     axes.legend(handles, labels, loc="upper left", fontsize="small")
     axes.set_title(title, fontsize="medium")
-    return write_bytes_atomic(path, lambda tmp: figure.savefig(tmp, format="png"))
+    return write_file_atomic(path, lambda tmp: figure.savefig(tmp, format="png"))
 
 
 def _fig12_runs(runs_root: Path, scenario: str) -> list[RunPaths]:
