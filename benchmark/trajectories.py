@@ -1,7 +1,9 @@
 """Fig. 12: 3-D trajectories of the best trained LSTM-DQN-HER agent from fig9a and fig9b.
 
-The agent shown is the evaluated checkpoint with the most wins against the expert over all
-seeds of the fig10 ``lstm_dqn_her`` runs of that scenario; it plays one deterministic round
+Which runs are drawn is ``paper_configs/experiments/fig12.yaml``'s ``uses`` (Fig. 10's
+``lstm_dqn_her`` runs from fig9a and fig9b), one panel per algorithm and scenario in that
+order. The agent shown is the evaluated checkpoint with the most wins against the expert
+over all seeds of those runs; it plays one deterministic round
 (seed 0) in the single env with the round recorder on, and the round is drawn in 3-D
 (``figures/fig12a.png``, ``fig12b.png``) and written for Tacview (``acmi/fig12a.acmi``, ...).
 """
@@ -19,9 +21,7 @@ from benchmark.runs import RunPaths, is_recurrent, load_model, make_env
 from envs.dynamics import H, X, Y
 from envs.tacview import RoundRecord
 
-FIG12_PANELS: tuple[tuple[str, str], ...] = (("fig9a", "fig12a"), ("fig9b", "fig12b"))
-FIG12_EXPERIMENT = "fig10"
-FIG12_ALGO = "lstm_dqn_her"
+FIG12_EXPERIMENT = "fig12"
 SIDE_COLOURS = ("#d01010", "#1030d0")
 SIDE_LABELS = ("red (agent)", "blue (opponent)")
 SHADOW_COLOUR = "#b0b0b0"
@@ -163,9 +163,9 @@ def plot_round_3d(record: RoundRecord, path: Path | str, title: str) -> Path:
     return write_file_atomic(path, lambda tmp: figure.savefig(tmp, format="png"))
 
 
-def _fig12_runs(runs_root: Path, scenario: str) -> list[RunPaths]:
-    """The fig10 LSTM-DQN-HER runs of ``scenario`` that have evaluation results."""
-    base = Path(runs_root) / FIG12_EXPERIMENT / FIG12_ALGO / scenario
+def _fig12_runs(runs_root: Path, experiment: str, algo: str, scenario: str) -> list[RunPaths]:
+    """The runs of ``experiment``, ``algo`` and ``scenario`` that have evaluation results."""
+    base = Path(runs_root) / experiment / algo / scenario
     runs = [RunPaths(p) for p in sorted(base.glob("seed_*")) if p.is_dir()]
     return [r for r in runs if r.config.is_file() and any(r.eval_dir.glob("step_*.json"))]
 
@@ -173,14 +173,23 @@ def _fig12_runs(runs_root: Path, scenario: str) -> list[RunPaths]:
 def write_fig12(runs_root: Path | str, out: Path | str) -> list[dict[str, Any]]:
     """Fig. 12a (fig9a) and 12b (fig9b): PNG and ACMI of the best agent's round.
 
-    A scenario without evaluated runs is skipped (nothing returned for it).
+    Panels follow ``fig12.yaml``'s ``uses``; a scenario without evaluated runs is skipped
+    (nothing returned for it).
     """
+    from benchmark.configs import DerivedExperiment, load_experiment
+    from benchmark.results import display_name
     from envs.tacview import write_acmi
 
+    fig12 = load_experiment(FIG12_EXPERIMENT)
+    assert isinstance(fig12, DerivedExperiment), "fig12.yaml draws on another experiment's runs"
+    source = fig12.uses
+    panels = [(algo, scenario) for algo in source.algorithms for scenario in source.scenarios]
     out = Path(out)
     written: list[dict[str, Any]] = []
-    for scenario, figure_name in FIG12_PANELS:
-        runs = _fig12_runs(Path(runs_root), scenario)
+    for index, (algo, scenario) in enumerate(panels):
+        figure_name = f"fig12{chr(ord('a') + index)}"
+        name = display_name(algo)
+        runs = _fig12_runs(Path(runs_root), source.experiment, algo, scenario)
         try:
             run, checkpoint, evaluation = best_checkpoint(runs, "expert")
         except ValueError:
@@ -190,12 +199,12 @@ def write_fig12(runs_root: Path | str, out: Path | str) -> list[dict[str, Any]]:
         duration = float(record.times[-1])
         wins = int(evaluation["opponents"]["expert"]["wins"])
         rounds = int(evaluation.get("rounds", 0))
-        title = (f"Fig. {figure_name[3:]}: LSTM-DQN-HER from {scenario} vs expert "
+        title = (f"Fig. {figure_name[3:]}: {name} from {scenario} vs expert "
                  f"({checkpoint.stem}, seed {_seed_of(run)}, {wins}/{rounds} wins)\n"
                  f"round seed 0: {outcome} ({info['end_reason']}) after {duration:.1f} s")
         figure = plot_round_3d(record, out / "figures" / f"{figure_name}.png", title)
         acmi = write_acmi(out / "acmi" / f"{figure_name}.acmi", record,
-                          title=f"{figure_name}: LSTM-DQN-HER ({scenario}) vs expert")
+                          title=f"{figure_name}: {name} ({scenario}) vs expert")
         written.append({
             "scenario": scenario,
             "run": str(run.root),
