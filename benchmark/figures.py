@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 from benchmark import stats  # noqa: E402
 from benchmark.report_file import write_file_atomic  # noqa: E402
 from benchmark.results import ALGOS, OPPONENTS, Results, display_name  # noqa: E402
-from benchmark.tables import FIG11_SCENARIO, fig10_series, fig11_series  # noqa: E402
+from benchmark.tables import fig10_series, fig11_scenario, fig11_series  # noqa: E402
 
 DPI: int = 120
 ALGO_COLOURS: dict[str, str] = dict(zip(ALGOS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd",
@@ -99,7 +99,7 @@ def plot_fig11_panel(results: Results, algo: str, path: Path | str) -> Path | No
     ax.set_xlabel("training episodes (mean over seeds)")
     ax.set_ylabel("wins out of 100 rounds")
     ax.set_title(f"Fig. 11: {display_name(algo)} trained from "
-                 f"{SCENARIO_TITLES.get(FIG11_SCENARIO, FIG11_SCENARIO)}")
+                 f"{SCENARIO_TITLES.get(fig11_scenario(), fig11_scenario())}")
     ax.set_ylim(-2, 102)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)

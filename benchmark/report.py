@@ -25,15 +25,14 @@ from benchmark.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.report_file import write_atomic
 from benchmark.results import ALGOS, Results, display_name, load_results
 from benchmark.tables import (
-    FIG10_SCENARIOS,
     convergence_table,
+    fig10_scenarios,
     probability_of_improvement_table,
     to_markdown,
     win_rate_table,
     write_table,
 )
 
-FIG10_FILES: dict[str, str] = {"fig9a": "fig10a.png", "fig9b": "fig10b.png"}
 FIG11_FILES: dict[str, str] = {algo: f"fig11{letter}.png" for algo, letter in zip(
     ALGOS, "abcde", strict=True)}
 AGREEMENT_RULE = ('"agrees" is "yes" when the paper\'s value lies inside our 95 % bootstrap '
@@ -294,8 +293,8 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
             lines += [f"The paper's hardware: {_field(paper, 'hardware')}.", ""]
 
     lines += ["## Figures", ""]
-    for scenario in FIG10_SCENARIOS:
-        path = plot_fig10(results, scenario, figures / FIG10_FILES[scenario])
+    for index, scenario in enumerate(fig10_scenarios()):
+        path = plot_fig10(results, scenario, figures / f"fig10{chr(ord('a') + index)}.png")
         lines += [f"### Fig. 10, {scenario[3:]}", ""]
         lines += _figure_line(path, out, f"Fig. 10 {scenario}",
                               f"no finished fig10 runs from {scenario}.")

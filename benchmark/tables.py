@@ -7,6 +7,7 @@ that a figure and the table beside it read the same numbers.
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -17,8 +18,24 @@ from benchmark import stats
 from benchmark.report_file import markdown_table, write_atomic
 from benchmark.results import ALGOS, OPPONENTS, Results, display_name
 
-FIG10_SCENARIOS: tuple[str, ...] = ("fig9a", "fig9b")
-FIG11_SCENARIO: str = "fig9c"
+
+@functools.cache
+def _experiment_scenarios(name: str) -> tuple[str, ...]:
+    from benchmark.configs import Experiment, load_experiment
+
+    experiment = load_experiment(name)
+    assert isinstance(experiment, Experiment), f"{name} trains no runs of its own"
+    return tuple(experiment.scenarios)
+
+
+def fig10_scenarios() -> tuple[str, ...]:
+    """Fig. 10's postures in panel order, as ``experiments/fig10.yaml`` lists them."""
+    return _experiment_scenarios("fig10")
+
+
+def fig11_scenario() -> str:
+    """The posture Fig. 11's runs start from (``experiments/fig11.yaml``)."""
+    return _experiment_scenarios("fig11")[0]
 
 
 def fig10_series(results: Results, scenario: str,
@@ -51,7 +68,7 @@ def fig11_series(results: Results, algo: str,
     episodes finished at each checkpoint, which differs between seeds), ``wins`` is
     seeds x checkpoints, wins per 100 rounds.
     """
-    frame = results.evaluations_of("fig11", FIG11_SCENARIO, algo, opponent)
+    frame = results.evaluations_of("fig11", fig11_scenario(), algo, opponent)
     if frame.empty:
         return np.empty(0), np.empty((0, 0)), np.empty((0, 0)), []
     seeds = sorted(int(s) for s in frame["seed"].unique())
@@ -135,7 +152,7 @@ def fig10_convergence_per_seed(results: Results) -> pd.DataFrame:
     """Per scenario, algo and seed: the Fig. 10 convergence episode of the smoothed
     normalised return."""
     rows = []
-    for scenario in FIG10_SCENARIOS:
+    for scenario in fig10_scenarios():
         for algo in ALGOS:
             episodes, smoothed, seeds = fig10_series(results, scenario, algo)
             for i, seed in enumerate(seeds):
@@ -155,9 +172,9 @@ def convergence_table(results: Results) -> pd.DataFrame:
     rows = []
     fig11 = fig11_convergence_per_seed(results)
     fig10 = fig10_convergence_per_seed(results)
-    parts = [("fig11", FIG11_SCENARIO, fig11.assign(scenario=FIG11_SCENARIO))]
+    parts = [("fig11", fig11_scenario(), fig11.assign(scenario=fig11_scenario()))]
     parts += [("fig10", scenario, fig10[fig10["scenario"] == scenario])
-              for scenario in FIG10_SCENARIOS]
+              for scenario in fig10_scenarios()]
     for figure, scenario, frame in parts:
         for algo in ALGOS:
             chosen = frame.loc[frame["algo"] == algo].sort_values("seed")
