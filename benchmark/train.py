@@ -219,8 +219,17 @@ def summarise_episodes(paths: RunPaths, last: int = 20) -> str:
 
 # -- CLI -------------------------------------------------------------------------------------
 def default_experiment(scenario: str) -> str:
-    """The experiment a scenario belongs to: 9a/9b are Fig. 10's, the rest Fig. 11's."""
-    return "fig10" if scenario in ("fig9a", "fig9b") else "fig11"
+    """The first experiment (by name) that lists ``scenario``: fig10 for 9a/9b, fig11 for 9c.
+
+    Any other scenario (a path to a user's file) trains under fig11's settings.
+    """
+    from benchmark.configs import Experiment, list_experiments, load_experiment
+
+    for name in list_experiments():
+        experiment = load_experiment(name)
+        if isinstance(experiment, Experiment) and scenario in experiment.scenarios:
+            return name
+    return "fig11"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -232,7 +241,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--profile", default="quick",
                         help="budget profile of paper_configs/profiles.yaml (default quick)")
     parser.add_argument("--experiment", default=None,
-                        help="experiment config (default: fig10 for fig9a/fig9b, else fig11)")
+                        help="experiment config (default: the one that lists the scenario: "
+                             "fig10 for fig9a/fig9b, fig11 for fig9c)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="override a hyperparameter or a run key (timesteps, minimax, "
