@@ -200,7 +200,7 @@ def _fields_at(model: type, loc: Sequence[Any]) -> list[str]:
     return sorted(fields) if fields else []
 
 
-def _read_yaml(path: Path) -> Any:
+def read_yaml(path: Path) -> Any:
     if not path.is_file():
         raise ConfigError(f"{path}: config file not found")
     try:
@@ -209,7 +209,7 @@ def _read_yaml(path: Path) -> Any:
         raise ConfigError(f"{path}: not valid YAML: {error}") from None
 
 
-def _validate(model: type[BaseModel], data: Any, source: Path | str) -> Any:
+def validate_model(model: type[BaseModel], data: Any, source: Path | str) -> Any:
     if not isinstance(data, Mapping):
         raise ConfigError(f"{source}: expected a mapping of fields, got {type(data).__name__}")
     try:
@@ -236,7 +236,7 @@ def load_hyperparams(path: Path | str | None = None) -> HyperparamsFile:
     import algos
 
     source = Path(path) if path is not None else config_dir() / "hyperparams.yaml"
-    parsed: HyperparamsFile = _validate(HyperparamsFile, _read_yaml(source), source)
+    parsed: HyperparamsFile = validate_model(HyperparamsFile, read_yaml(source), source)
     for name, entry in parsed.algorithms.items():
         cls = algos.ALGOS[name].algorithm_class(entry.minimax)
         try:
@@ -249,9 +249,9 @@ def load_hyperparams(path: Path | str | None = None) -> HyperparamsFile:
 def load_experiment(name_or_path: str | os.PathLike[str]) -> Experiment | DerivedExperiment:
     """An experiment by name (``fig10``) or path."""
     source = _named("experiments", name_or_path)
-    data = _read_yaml(source)
+    data = read_yaml(source)
     model = DerivedExperiment if isinstance(data, Mapping) and "uses" in data else Experiment
-    return _validate(model, data, source)
+    return validate_model(model, data, source)
 
 
 def list_experiments() -> list[str]:
@@ -260,10 +260,10 @@ def list_experiments() -> list[str]:
 
 def load_profiles(path: Path | str | None = None) -> dict[str, Profile]:
     source = Path(path) if path is not None else config_dir() / "profiles.yaml"
-    data = _read_yaml(source)
+    data = read_yaml(source)
     if not isinstance(data, Mapping) or not data:
         raise ConfigError(f"{source}: expected a mapping of profile name -> profile")
-    return {str(name): _validate(Profile, body, f"{source}: profile {name!r}")
+    return {str(name): validate_model(Profile, body, f"{source}: profile {name!r}")
             for name, body in data.items()}
 
 
@@ -276,7 +276,7 @@ def load_profile(name: str, path: Path | str | None = None) -> Profile:
 
 def load_paper_results(path: Path | str | None = None) -> PaperResults:
     source = Path(path) if path is not None else config_dir() / "paper_results.yaml"
-    return _validate(PaperResults, _read_yaml(source), source)
+    return validate_model(PaperResults, read_yaml(source), source)
 
 
 # -- resolving one run ------------------------------------------------------------------------

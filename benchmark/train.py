@@ -35,6 +35,8 @@ from envs.info import REWARD_TERMS
 
 # progress(done_timesteps, total_timesteps); called every PROGRESS_EVERY decisions
 Progress = Callable[[int, int], None]
+# on_checkpoint(timesteps): called once a checkpoint is on disk (bench tune evaluates it)
+CheckpointHook = Callable[[int], None]
 PROGRESS_EVERY = 100
 
 
@@ -60,9 +62,11 @@ class EpisodeLog(BaseCallback):
     """
 
     def __init__(self, paths: RunPaths, checkpoint_every: int, total: int,
-                 return_bounds: tuple[float, float], progress: Progress | None = None) -> None:
+                 return_bounds: tuple[float, float], progress: Progress | None = None,
+                 on_checkpoint: CheckpointHook | None = None) -> None:
         super().__init__(verbose=0)
         self.paths = paths
+        self.on_checkpoint = on_checkpoint
         self.checkpoint_every = checkpoint_every
         self.total = total
         self.return_bounds = return_bounds
@@ -145,15 +149,20 @@ class EpisodeLog(BaseCallback):
                           {"timesteps": steps, "episodes": len(self.rows)})
         self.write_episodes()
         self.save_seconds += time.perf_counter() - start
+        if self.on_checkpoint is not None:
+            self.on_checkpoint(steps)
 
     def write_episodes(self) -> None:
         frame = pd.DataFrame(self.rows, columns=list(EPISODE_COLUMNS))
         write_file_atomic(self.paths.episodes_csv, lambda tmp: frame.to_csv(tmp, index=False))
 
 
-def train_run(config: dict[str, Any], paths: RunPaths,
-              progress: Progress | None = None) -> dict[str, Any]:
+def train_run(config: dict[str, Any], paths: RunPaths, progress: Progress | None = None,
+              on_checkpoint: CheckpointHook | None = None) -> dict[str, Any]:
     """Train the run ``config`` into ``paths`` (skipped when already finished).
+
+    ``on_checkpoint(timesteps)`` runs after each checkpoint is written; an exception it
+    raises stops training there and leaves the run unfinished (no ``train_done.json``).
 
     Returns the content of ``train_done.json``: wall time and its split into gradient
     updates, environment steps, checkpoint writes and the rest (acting, replay buffer,
@@ -180,11 +189,14 @@ def train_run(config: dict[str, Any], paths: RunPaths,
                         seed=int(config["seed"]), **build_arguments(config))
     model.set_logger(configure(str(paths.tb_dir), ["tensorboard"]))
     log = EpisodeLog(paths, int(config["checkpoint_every"]), int(config["timesteps"]),
-                     tuple(scenario.reward.episode_return_bounds), progress)
-    model.learn(total_timesteps=int(config["timesteps"]), callback=log, log_interval=None)
-    if model.num_timesteps % int(config["checkpoint_every"]):
-        log.save_checkpoint()  # the last, partial interval
-    log.write_episodes()
+                     tuple(scenario.reward.episode_return_bounds), progress, on_checkpoint)
+    try:
+        model.learn(total_timesteps=int(config["timesteps"]), callback=log, log_interval=None)
+        if model.num_timesteps % int(config["checkpoint_every"]):
+            log.save_checkpoint()  # the last, partial interval
+    finally:
+        log.write_episodes()
+        env.close()
     wall = time.perf_counter() - start
     done = {
         "wall_s": wall,
@@ -200,7 +212,6 @@ def train_run(config: dict[str, Any], paths: RunPaths,
         "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
     }
     write_json_atomic(paths.train_done, done)
-    env.close()
     return done
 
 
@@ -247,6 +258,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         metavar="KEY=VALUE",
                         help="override a hyperparameter or a run key (timesteps, minimax, "
                              "evaluation.rounds, ...); repeatable")
+    parser.add_argument("--params", type=Path, default=None, metavar="FILE",
+                        help="tuned values of this algorithm (bench tune --best); --set wins")
     parser.add_argument("--runs", type=Path, default=Path("runs"),
                         help="root of the run directories (default runs/)")
     parser.add_argument("--evaluate", action="store_true",
@@ -269,9 +282,17 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
     if not isinstance(experiment, Experiment):
         raise ConfigError(f"experiment {experiment.name!r} trains no runs of its own; "
                           f"use {experiment.uses.experiment!r}")
+    overrides = parse_overrides(args.overrides)
+    if args.params is not None:
+        from benchmark.params_file import load_params_file
+
+        tuned = load_params_file(args.params)
+        if tuned.algo != args.algo:
+            raise ConfigError(f"--params {args.params}: field 'algo': the file is for "
+                              f"{tuned.algo!r}, not {args.algo!r}")
+        overrides = {**tuned.params, **overrides}
     config = resolve_run(experiment, args.algo, args.scenario, args.seed, args.profile,
-                         load_profile(args.profile), load_hyperparams(),
-                         parse_overrides(args.overrides))
+                         load_profile(args.profile), load_hyperparams(), overrides)
     return config, RunPaths.of(args.runs, experiment.name, args.algo, args.scenario, args.seed)
 
 
