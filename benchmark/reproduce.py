@@ -19,7 +19,7 @@ import queue
 import shlex
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -50,8 +50,12 @@ class PlannedRun:
 
 
 def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int] | None,
-              runs_root: Path, overrides: dict[str, Any] | None = None) -> list[PlannedRun]:
+              runs_root: Path, overrides: dict[str, Any] | None = None,
+              params: Mapping[str, Mapping[str, Any]] | None = None) -> list[PlannedRun]:
     """The runs the named experiments need, each once, longest first.
+
+    ``params`` maps an algorithm to its tuned overrides (``--params`` files); ``overrides``
+    (``--set``) apply to every run and win over them.
 
     An experiment with ``uses`` (Fig. 12) adds the runs it draws on from the other one.
     A finished run stored under a different config is an error (see
@@ -85,8 +89,9 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
                 wanted.setdefault((source.name, algo, scenario, int(seed)), source)
     planned = []
     for (name, algo, scenario, seed), experiment in wanted.items():
+        tuned = dict((params or {}).get(algo, {}))
         config = resolve_run(experiment, algo, scenario, seed, profile_name, profile,
-                             hyperparams, overrides)
+                             hyperparams, {**tuned, **(overrides or {})})
         paths = RunPaths.of(runs_root, name, algo, scenario, seed)
         check_stored_config(config, paths)
         planned.append(PlannedRun(config, paths))
@@ -150,9 +155,11 @@ def machine_description() -> dict[str, Any]:
     import torch as th
 
     from benchmark.machine import cpu_model
+    from benchmark.portable_kernels import kernel_settings
 
     return {
         "cpu": cpu_model(),
+        "kernel_settings": kernel_settings(),
         "logical_cpus": os.cpu_count(),
         "gpu": th.cuda.get_device_name(0) if th.cuda.is_available() else None,
         "python": platform.python_version(),
@@ -176,13 +183,16 @@ def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],
     seeds = sorted({*previous.get("seeds", []), *seeds})
     experiments = list(dict.fromkeys([*previous.get("experiments", []), *args.experiments]))
     history = list(previous.get("invocations", []))
+    executor = getattr(args, "executor", "local")
     history.append({"command": args.command_line, "started_utc": started, "wall_s": wall_s,
-                    "runs_finished": len(results), "runs_failed": failed})
+                    "runs_finished": len(results), "runs_failed": failed,
+                    "executor": executor, "address": getattr(args, "address", None)})
     manifest = {
         "profile": args.profile,
         "seeds": seeds,
         "experiments": experiments,
         "jobs": args.jobs,
+        "executor": executor,
         "command": f"bench reproduce {' '.join(experiments)} --profile {args.profile} "
                    f"--seeds {' '.join(str(s) for s in seeds)} --jobs {args.jobs}",
         "started_utc": history[0]["started_utc"],
@@ -206,13 +216,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="budget profile of paper_configs/profiles.yaml (default quick)")
     parser.add_argument("--seeds", type=int, nargs="+", default=None,
                         help="seeds (default: the profile's)")
-    parser.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="runs in parallel (default 2); with --executor ray, runs in "
+                             "flight on the cluster, one CPU each")
+    parser.add_argument("--executor", choices=("local", "ray"), default="local",
+                        help="local: a process pool on this machine (default); ray: one task "
+                             "per run on the Ray cluster at --address (pip install "
+                             "'tzsg3d[ray]')")
+    parser.add_argument("--address", default=None,
+                        help="Ray cluster address for --executor ray: HOST:PORT, "
+                             "ray://HOST:PORT, or auto")
     parser.add_argument("--out", type=Path, default=Path("reports"),
                         help="where figures, tables and REPORT.md go (default reports/)")
     parser.add_argument("--runs", type=Path, default=Path("runs"),
                         help="root of the run directories (default runs/)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE", help="override for every run (as bench train)")
+    parser.add_argument("--params", type=Path, action="append", default=[], metavar="FILE",
+                        help="tuned values of one algorithm (bench tune --best), applied to "
+                             "its runs; repeatable, one file per algorithm; --set wins")
     parser.add_argument("--no-report", action="store_true",
                         help="train and evaluate only; build the report later with bench report")
 
@@ -221,6 +243,8 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from benchmark.configs import ConfigError, load_profile, parse_overrides
+    from benchmark.params_file import overrides_by_algorithm
+    from benchmark.ray_executor import ExecutorError, check_ray_arguments
 
     console = Console(highlight=False)
     args.command_line = shlex.join(["bench", *sys.argv[1:]])
@@ -228,9 +252,15 @@ def run(args: argparse.Namespace) -> int:
         console.print(f"[red]error:[/red] --jobs must be at least 1, got {args.jobs}")
         return 2
     try:
+        check_ray_arguments(args.executor, args.address)
+    except ExecutorError as error:
+        console.print(f"[red]error:[/red] {error}")
+        return 2
+    try:
         seeds = list(args.seeds) if args.seeds else list(load_profile(args.profile).seeds)
         planned = plan_runs(args.experiments, args.profile, seeds, args.runs,
-                            parse_overrides(args.overrides))
+                            parse_overrides(args.overrides),
+                            overrides_by_algorithm(args.params))
     except ConfigError as error:
         console.print(f"[red]error:[/red] {error}")
         return 2
@@ -239,7 +269,11 @@ def run(args: argparse.Namespace) -> int:
     todo = [r for r in planned if not r.finished]
     console.print(f"{len(planned)} runs ({len(planned) - len(todo)} already finished), "
                   f"profile {args.profile}, seeds {seeds}, {args.jobs} job(s)")
-    results, failed = _execute(todo, args.jobs, console)
+    try:
+        results, failed = execute_planned(todo, args.jobs, console, args.executor, args.address)
+    except ExecutorError as error:  # the cluster at --address cannot be reached
+        console.print(f"[red]error:[/red] {error}")
+        return 2
     wall = time.perf_counter() - clock
     write_manifest(args.runs, args, seeds, started, wall, results, failed)
     if failed:
@@ -252,7 +286,8 @@ def run(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
-def _execute(todo: list[PlannedRun], jobs: int, console: Any) -> tuple[list[dict], list[str]]:
+def execute_planned(todo: list[PlannedRun], jobs: int, console: Any, executor: str = "local",
+             address: str | None = None) -> tuple[list[dict], list[str]]:
     """Run ``todo`` with rich progress bars; one summary line per finished run."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
@@ -288,6 +323,12 @@ def _execute(todo: list[PlannedRun], jobs: int, console: Any) -> tuple[list[dict
                 f"{result['train_wall_s']:.0f} s, eval {result['eval_wall_s']:.0f} s; "
                 f"{result['summary']}; {result['final']}")
 
+        if executor == "ray":
+            from benchmark.ray_executor import execute_on_ray
+
+            assert address is not None
+            execute_on_ray(todo, jobs, address, on_message, on_finished)
+            return results, failed
         if jobs == 1:
             for run in todo:
                 try:
