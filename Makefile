@@ -15,6 +15,7 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(PY) -m ruff check envs algos benchmark tests
 	$(PY) -m pytest -n 2 --dist loadgroup
+	$(VENV)/bin/bench check --profile smoke
 
 # Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
 ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)

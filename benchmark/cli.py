@@ -19,6 +19,7 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("evaluate",): ("benchmark.evaluate", "play each checkpoint of a run against the experts"),
     ("reproduce",): ("benchmark.reproduce", "re-run the paper's experiments and write the report"),
     ("report",): ("benchmark.report", "rebuild figures, tables and REPORT.md from stored runs"),
+    ("check",): ("benchmark.check", "compare a fixed-seed run's metrics with the reference"),
     ("tune",): ("benchmark.tune", "optuna study over an algorithm's search space"),
     ("perf", "env"): ("benchmark.perf_env", "environment throughput against the reference"),
     ("perf", "algos"): ("benchmark.perf_algos", "solver, LSTM and replay-buffer benchmarks"),

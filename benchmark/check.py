@@ -1,0 +1,457 @@
+"""``bench check``: re-run a small fixed-seed experiment and compare its metrics with a
+committed reference, so that a change that moves a learning result is caught in CI.
+
+The runs are those of Figs. 10 and 11 at a profile (``smoke`` by default), planned and
+executed by ``bench reproduce``'s own functions; the metrics are read back through
+``benchmark.results`` and computed with the report's definitions (``benchmark.tables``
+and ``benchmark.stats``), so a number that moves here moves in REPORT.md too.
+
+The reference (``reports/reference/<profile>.json``, schema :class:`Reference`) holds each
+metric's value, a band per metric kind with the reason for its width (a metric may carry
+a band and reason of its own instead), and the history of every update. ``--update
+--reason TEXT`` writes the measured values (a missing reference file is created that way),
+keeps every band and reason, and appends what changed to the history; to widen a band,
+edit the file and say why in its reason.
+
+The runs execute under the portable kernel settings (:mod:`benchmark.portable_kernels`),
+with which the smoke results were bitwise identical on every CPU variant measured, so the
+bands are 0 (the measurements are written beside them). Other commands keep the faster
+library defaults, so their smoke runs can differ from the check's in the last bits.
+
+Exit codes: 0 every metric within its band, 1 a metric moved (or is missing on one side),
+2 usage or config error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shlex
+import sys
+import tempfile
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from benchmark.runs import read_json, write_json_atomic
+
+EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
+"""The experiments that train (Fig. 12 replays Fig. 10's runs and adds no metric)."""
+REFERENCE_DIR: Path = Path("reports") / "reference"
+CONVERGENCE_OPPONENT: str = "expert"
+"""Fig. 11's convergence episode is that of the wins against this opponent (as the report)."""
+RELATIVE_SLACK: float = 1e-9
+"""A band is widened by this fraction of itself, so that a difference equal to the band
+in decimal (0.4 - 0.3 against 0.1) is not failed by binary rounding; a band of 0 stays 0."""
+
+_MEASURED_REASON = (
+    "0: bitwise reproducible under bench check's portable kernel settings (MKL_CBWR=COMPATIBLE, "
+    "ONEDNN_MAX_CPU_ISA=AVX2; benchmark/portable_kernels.py). Measured 2026-12-12 on an Intel "
+    "Xeon (AVX-512, torch 2.13.0+cpu, numba 0.68.1): separate processes, "
+    "NUMBA_CPU_NAME=generic/haswell, OMP_NUM_THREADS=2 and an emulated AVX2-only CPU "
+    "(ATEN_CPU_CAPABILITY=avx2, MKL_ENABLE_INSTRUCTIONS=AVX2, NPY_DISABLE_CPU_FEATURES) gave "
+    "identical episodes, evaluations and weights. Without the two settings oneMKL's and "
+    "oneDNN's AVX2 kernels changed 30 of 75 stored results (hits_blue 80 -> 69, a "
+    "convergence episode 35 -> NaN). Not covered: CPUs without AVX2 "
+    "(ATEN_CPU_CAPABILITY=default changed 48 of 75) and non-x86 CPUs."
+)
+METRIC_KINDS: tuple[str, ...] = ("final_win_rate", "final_normalised_return",
+                                 "convergence_episode", "hits_red", "hits_blue", "episodes")
+
+
+class CheckError(ValueError):
+    """A usage or reference-file problem; the message names the flag or file and field."""
+
+
+# -- the reference file ----------------------------------------------------------------------
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Band(_Strict):
+    """How far a metric may move, and why that far."""
+
+    band: float = Field(ge=0)
+    reason: str = Field(min_length=1)
+
+
+DEFAULT_BANDS: dict[str, Band] = {kind: Band(band=0.0, reason=_MEASURED_REASON)
+                                  for kind in METRIC_KINDS}
+"""The band of each metric kind (the part of a metric name after ``seed_N/``) in a new
+reference, and for a kind new to an existing one."""
+
+
+class MetricEntry(_Strict):
+    """One metric of a reference: ``value`` null is NaN (a series that never converged).
+
+    ``band`` and ``reason`` (together) give this metric a band of its own instead of its
+    kind's.
+    """
+
+    value: float | None
+    band: float | None = Field(default=None, ge=0)
+    reason: str | None = Field(default=None, min_length=1)
+
+    @model_validator(mode="after")
+    def _band_with_reason(self) -> MetricEntry:
+        if (self.band is None) != (self.reason is None):
+            raise ValueError("band and reason go together: give both or neither")
+        return self
+
+
+class HistoryEntry(_Strict):
+    """One ``--update``: what it changed, ``{name: [old, new]}`` (null: absent or NaN)."""
+
+    utc: str
+    reason: str = Field(min_length=1)
+    command: str
+    changed: dict[str, tuple[float | None, float | None]]
+
+
+class Reference(_Strict):
+    """``reports/reference/<profile>.json``."""
+
+    profile: str
+    command: str
+    machine: dict[str, Any]
+    environment: dict[str, str] = Field(default_factory=dict)
+    """The kernel settings the runs were made under (``portable_kernels.PORTABLE_KERNELS``)."""
+    created_utc: str
+    bands: dict[str, Band]
+    """Band per metric kind, with the reason for its width."""
+    metrics: dict[str, MetricEntry]
+    history: list[HistoryEntry] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _every_metric_has_a_band(self) -> Reference:
+        for name, entry in self.metrics.items():
+            if entry.band is None and metric_kind(name) not in self.bands:
+                raise ValueError(f"metric {name!r} has no band: its kind "
+                                 f"{metric_kind(name)!r} is not in 'bands' "
+                                 f"({', '.join(self.bands) or 'empty'}) and it has no "
+                                 f"band and reason of its own")
+        return self
+
+    def band_of(self, name: str) -> Band:
+        entry = self.metrics[name]
+        if entry.band is not None and entry.reason is not None:
+            return Band(band=entry.band, reason=entry.reason)
+        return self.bands[metric_kind(name)]
+
+
+def load_reference(path: Path) -> Reference:
+    """The reference at ``path``; a missing or malformed file names the file and field."""
+    from benchmark.configs import ConfigError, validate_model
+
+    if not path.is_file():
+        raise CheckError(f"{path}: reference file not found; create it with "
+                         f"bench check --update --reason TEXT")
+    try:
+        return validate_model(Reference, read_json(path), path)
+    except ValueError as error:  # JSONDecodeError, ConfigError
+        prefix = "" if isinstance(error, ConfigError) else f"{path}: not valid JSON: "
+        raise CheckError(f"{prefix}{error}") from None
+
+
+def save_reference(path: Path, reference: Reference) -> Path:
+    """Write atomically: a kill mid-update leaves the previous reference whole."""
+    data = reference.model_dump(mode="json")
+    for entry in data["metrics"].values():  # a metric without a band of its own: value only
+        if entry["band"] is None:
+            del entry["band"], entry["reason"]
+    return write_json_atomic(path, data)
+
+
+def metric_kind(name: str) -> str:
+    """``final_win_rate`` of ``fig11/dqn/fig9c/seed_0/final_win_rate/expert``."""
+    parts = name.split("/")
+    return parts[4] if len(parts) > 4 else name
+
+
+def _stored(value: float) -> float | None:
+    return None if math.isnan(value) else float(value)
+
+
+def _loaded(value: float | None) -> float:
+    return math.nan if value is None else float(value)
+
+
+def updated_reference(previous: Reference | None, measured: Mapping[str, float], *,
+                      profile: str, reason: str, command: str, machine: dict[str, Any],
+                      now: str) -> Reference:
+    """``previous`` with the measured values, its bands (per kind and per metric) and their
+    reasons kept, and one more history entry naming every value that changed. A kind new
+    to the reference takes its band from :data:`DEFAULT_BANDS`; a metric no longer
+    measured is dropped."""
+    from benchmark.portable_kernels import PORTABLE_KERNELS
+
+    old = previous.metrics if previous is not None else {}
+    bands = dict(previous.bands) if previous is not None else {}
+    metrics: dict[str, MetricEntry] = {}
+    changed: dict[str, tuple[float | None, float | None]] = {}
+    for name in sorted(measured):
+        value = _stored(measured[name])
+        entry = old.get(name)
+        if entry is None:
+            changed[name] = (None, value)
+        elif entry.value != value:
+            changed[name] = (entry.value, value)
+        own = {} if entry is None else {"band": entry.band, "reason": entry.reason}
+        metrics[name] = MetricEntry(value=value, **own)
+        kind = metric_kind(name)
+        if kind not in bands and (entry is None or entry.band is None):
+            bands[kind] = DEFAULT_BANDS.get(kind, Band(band=0.0, reason="no default band"))
+    for name in sorted(set(old) - set(measured)):
+        changed[name] = (old[name].value, None)
+    history = list(previous.history) if previous is not None else []
+    history.append(HistoryEntry(utc=now, reason=reason, command=command, changed=changed))
+    return Reference(profile=profile, command=f"bench check --profile {profile}",
+                     machine=machine, environment=dict(PORTABLE_KERNELS),
+                     created_utc=previous.created_utc if previous is not None else now,
+                     bands=bands, metrics=metrics, history=history)
+
+
+# -- comparison ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Moved:
+    """A metric outside its band; ``None`` on a side means the metric is absent there."""
+
+    name: str
+    reference: float | None
+    measured: float | None
+    band: float | None
+    reason: str
+
+
+def within_band(reference: float, measured: float, band: float) -> bool:
+    """``|measured - reference| <= band``; NaN matches only NaN."""
+    if math.isnan(reference) or math.isnan(measured):
+        return math.isnan(reference) and math.isnan(measured)
+    return abs(measured - reference) <= band * (1.0 + RELATIVE_SLACK)
+
+
+def compare(reference: Reference, measured: Mapping[str, float]) -> list[Moved]:
+    """Every metric that moved out of its band, or exists on one side only, by name."""
+    moved = []
+    for name in sorted(set(reference.metrics) | set(measured)):
+        entry = reference.metrics.get(name)
+        if entry is None:
+            moved.append(Moved(name, None, measured[name], None,
+                               "not in the reference (bench check --update adds it)"))
+            continue
+        band = reference.band_of(name)
+        if name not in measured:
+            moved.append(Moved(name, _loaded(entry.value), None, band.band,
+                               "not measured by this run"))
+        elif not within_band(_loaded(entry.value), measured[name], band.band):
+            moved.append(Moved(name, _loaded(entry.value), measured[name], band.band,
+                               band.reason))
+    return moved
+
+
+def _number(value: float | None) -> str:
+    if value is None:
+        return "missing"
+    if math.isnan(value):
+        return "NaN"
+    # every digit: with a band of 0, two values that print alike must be alike
+    return str(int(value)) if value.is_integer() else repr(float(value))
+
+
+def moved_table(moved: Iterable[Moved]) -> str:
+    """A plain Markdown table (no wrapping, so every metric name stays greppable in logs)."""
+    from benchmark.report_file import markdown_table
+
+    rows = [(m.name, _number(m.reference), _number(m.measured),
+             "–" if m.band is None else f"{m.band:g}", m.reason) for m in moved]
+    return "\n".join(markdown_table(("metric", "reference", "measured", "band", "reason"),
+                                    rows))
+
+
+# -- measuring -------------------------------------------------------------------------------
+def _run_name(experiment: str, algo: str, scenario: str, seed: int) -> str:
+    return f"{experiment}/{algo}/{scenario}/seed_{int(seed)}"
+
+
+def _only_runs(results: Any, keys: set[tuple[str, str, str, int]]) -> Any:
+    """``results`` narrowed to the runs of ``keys`` (a kept --runs folder may hold more)."""
+    from benchmark.results import Results
+
+    def narrowed(frame: Any) -> Any:
+        wanted = [(e, a, s, int(n)) in keys for e, a, s, n in
+                  zip(frame["experiment"], frame["algo"], frame["scenario"], frame["seed"],
+                      strict=True)]
+        return frame[wanted] if len(frame) else frame
+
+    return Results(runs=narrowed(results.runs), episodes=narrowed(results.episodes),
+                   evaluations=narrowed(results.evaluations), manifest=results.manifest)
+
+
+def measure(runs_root: Path, keys: set[tuple[str, str, str, int]] | None = None
+            ) -> dict[str, float]:
+    """Every metric of the finished runs under ``runs_root`` (optionally only ``keys``).
+
+    Per run: the final win rate against each evaluation opponent
+    (``tables.final_win_rates``); the convergence episode as the report defines it for
+    the run's figure (Fig. 10: smoothed normalised return; Fig. 11: smoothed wins against
+    the expert per checkpoint); the final normalised return (Fig. 10's level of the
+    smoothed curve, the same smoothing and level applied to a Fig. 11 run's episodes);
+    total hits by red and by blue over training; training episodes.
+    """
+    from benchmark import stats, tables
+    from benchmark.results import load_results
+
+    results = load_results(runs_root)
+    if keys is not None:
+        results = _only_runs(results, keys)
+    metrics: dict[str, float] = {}
+    for row in tables.final_win_rates(results).itertuples(index=False):
+        name = _run_name(row.experiment, row.algo, row.scenario, row.seed)
+        metrics[f"{name}/final_win_rate/{row.opponent}"] = float(row.final_win_rate)
+    for row in tables.fig10_convergence_per_seed(results).itertuples(index=False):
+        name = _run_name("fig10", row.algo, row.scenario, row.seed)
+        metrics[f"{name}/convergence_episode"] = float(row.convergence_episode)
+        metrics[f"{name}/final_normalised_return"] = float(row.level)
+    fig11 = tables.fig11_convergence_per_seed(results, CONVERGENCE_OPPONENT)
+    for row in fig11.itertuples(index=False):
+        name = _run_name("fig11", row.algo, tables.fig11_scenario(), row.seed)
+        metrics[f"{name}/convergence_episode"] = float(row.convergence_episode)
+    episodes = results.episodes
+    for key, run in episodes.groupby(["experiment", "algo", "scenario", "seed"], sort=True):
+        name = _run_name(*key)
+        run = run.sort_values("episode")
+        if key[0] != "fig10":
+            returns = run["normalised_return"].to_numpy(dtype=float)
+            smoothed = stats.smooth(returns, stats.fig10_smoothing_window(returns.size))
+            metrics[f"{name}/final_normalised_return"] = stats.series_level(smoothed)
+        metrics[f"{name}/hits_red"] = float(run["hits_red"].sum())
+        metrics[f"{name}/hits_blue"] = float(run["hits_blue"].sum())
+        metrics[f"{name}/episodes"] = float(len(run))
+    return dict(sorted(metrics.items()))
+
+
+def execute_experiments(profile: str, runs_root: Path, jobs: int, console: Any
+                        ) -> tuple[set[tuple[str, str, str, int]], list[str]]:
+    """Plan and run (what is not finished of) Figs. 10 and 11 at ``profile``, exactly as
+    ``bench reproduce`` does; the keys of the planned runs and the labels of failed ones."""
+    from benchmark.portable_kernels import PORTABLE_KERNELS, portable_kernels
+    from benchmark.reproduce import execute_planned, plan_runs
+
+    planned = plan_runs(EXPERIMENTS, profile, None, runs_root)
+    todo = [run for run in planned if not run.finished]
+    settings = " ".join(f"{key}={value}" for key, value in PORTABLE_KERNELS.items())
+    console.print(f"bench check: {len(planned)} runs of {' '.join(EXPERIMENTS)} at profile "
+                  f"{profile} ({len(planned) - len(todo)} already finished), {jobs} job(s), "
+                  f"{settings}")
+    with portable_kernels():
+        _, failed = execute_planned(todo, jobs, console)
+    keys = {(run.config["experiment"], run.config["algo"], run.config["scenario"],
+             int(run.config["seed"])) for run in planned}
+    return keys, failed
+
+
+# -- CLI -------------------------------------------------------------------------------------
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--profile", default="smoke",
+                        help="budget profile of paper_configs/profiles.yaml (default smoke)")
+    parser.add_argument("--runs", type=Path, default=None,
+                        help="keep the runs here and reuse finished ones (default: a "
+                             "temporary folder, removed afterwards)")
+    parser.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
+    parser.add_argument("--reference", type=Path, default=None,
+                        help="reference file (default reports/reference/<profile>.json)")
+    parser.add_argument("--update", action="store_true",
+                        help="write the measured values into the reference, keeping its "
+                             "bands and reasons and appending to its history")
+    parser.add_argument("--reason", default=None,
+                        help="why the reference changes (required with --update)")
+
+
+def _usage_problem(args: argparse.Namespace) -> str | None:
+    if args.jobs < 1:
+        return f"--jobs must be at least 1, got {args.jobs}"
+    if args.update and not (args.reason and args.reason.strip()):
+        return "--update needs --reason TEXT saying why the reference changes"
+    if args.reason is not None and not args.update:
+        return "--reason is only used with --update"
+    return None
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from benchmark.configs import ConfigError, load_profile
+
+    console = Console(highlight=False, soft_wrap=True)  # whole lines, greppable in CI logs
+    problem = _usage_problem(args)
+    reference_path = args.reference or REFERENCE_DIR / f"{args.profile}.json"
+    try:
+        if problem is not None:
+            raise CheckError(problem)
+        load_profile(args.profile)
+        reference = (load_reference(reference_path)
+                     if not args.update or reference_path.exists() else None)
+        if reference is not None and reference.profile != args.profile:
+            raise CheckError(f"{reference_path}: field 'profile' is {reference.profile!r}, "
+                             f"but --profile is {args.profile!r}")
+        if args.runs is not None:
+            measured, failed = _measure_in(args.runs, args.profile, args.jobs, console)
+        else:
+            with tempfile.TemporaryDirectory(prefix="bench-check-") as folder:
+                measured, failed = _measure_in(Path(folder), args.profile, args.jobs, console)
+    except (CheckError, ConfigError) as error:
+        console.print(f"[red]error:[/red] {error}")
+        return 2
+    if failed:
+        console.print(f"[red]{len(failed)} run(s) failed:[/red] {', '.join(failed)}")
+    if args.update:
+        if failed:
+            console.print("[red]reference not updated:[/red] every run must finish")
+            return 1
+        from benchmark.reproduce import machine_description
+
+        updated = updated_reference(
+            reference, measured, profile=args.profile, reason=args.reason.strip(),
+            command=shlex.join(["bench", *sys.argv[1:]]), machine=machine_description(),
+            now=datetime.now(UTC).isoformat(timespec="seconds"))
+        save_reference(reference_path, updated)
+        console.print(f"bench check: {reference_path} updated, {len(measured)} metrics, "
+                      f"{len(updated.history[-1].changed)} changed")
+        return 0
+    assert reference is not None
+    from benchmark.portable_kernels import PORTABLE_KERNELS
+
+    if reference.environment != PORTABLE_KERNELS:
+        console.print(f"[yellow]note:[/yellow] {reference_path} was measured under "
+                      f"{reference.environment}, these runs under {PORTABLE_KERNELS}")
+    moved = compare(reference, measured)
+    if moved:
+        console.print(f"bench check: {len(moved)} of {len(set(reference.metrics) | set(measured))}"
+                      f" metrics moved against {reference_path}:")
+        print(moved_table(moved), flush=True)
+        _explain_machine(reference, console)
+        return 1
+    console.print(f"bench check: all {len(measured)} metrics within their bands of "
+                  f"{reference_path} (profile {args.profile})")
+    return 0
+
+
+def _measure_in(runs_root: Path, profile: str, jobs: int, console: Any
+                ) -> tuple[dict[str, float], list[str]]:
+    keys, failed = execute_experiments(profile, runs_root, jobs, console)
+    return measure(runs_root, keys), failed
+
+
+def _explain_machine(reference: Reference, console: Any) -> None:
+    """Name the CPUs when they differ: band 0 was measured on x86-64 with AVX2 or better."""
+    from benchmark.machine import cpu_model
+
+    here = cpu_model()
+    there = reference.machine.get("cpu")
+    if there != here:
+        console.print(f"note: the reference was measured on {there}, this is {here}; "
+                      f"the bands hold on x86-64 CPUs with AVX2 (see the reasons)")
