@@ -157,9 +157,10 @@ def machine_description() -> dict[str, Any]:
     from benchmark.machine import cpu_model
     from benchmark.portable_kernels import kernel_settings
 
+    kernels = {key: value for key, value in kernel_settings().items() if value is not None}
     return {
         "cpu": cpu_model(),
-        "kernel_settings": kernel_settings(),
+        **({"kernel_settings": kernels} if kernels else {}),  # only where a user set them
         "logical_cpus": os.cpu_count(),
         "gpu": th.cuda.get_device_name(0) if th.cuda.is_available() else None,
         "python": platform.python_version(),
@@ -287,7 +288,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def execute_planned(todo: list[PlannedRun], jobs: int, console: Any, executor: str = "local",
-             address: str | None = None) -> tuple[list[dict], list[str]]:
+                    address: str | None = None) -> tuple[list[dict], list[str]]:
     """Run ``todo`` with rich progress bars; one summary line per finished run."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
