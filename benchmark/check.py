@@ -35,8 +35,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from benchmark.configs import _Strict
 from benchmark.runs import read_json, write_json_atomic
 
 EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
@@ -68,10 +69,6 @@ class CheckError(ValueError):
 
 
 # -- the reference file ----------------------------------------------------------------------
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
 class Band(_Strict):
     """How far a metric may move, and why that far."""
 

@@ -38,6 +38,7 @@ from typing import Any
 from benchmark.portable_kernels import kernel_settings
 from benchmark.reproduce import PlannedRun, execute_run
 from benchmark.runs import RunPaths, read_json
+from benchmark.train import differing_keys
 
 INSTALL_HINT = "pip install 'tzsg3d[ray]'"
 _POLL_S = 0.2
@@ -174,8 +175,7 @@ def _check_returned_run(returned: RunPaths, run: PlannedRun, target: Path) -> No
             raise ValueError(f"{target}: the returned run has no {path.name}")
     stored = read_json(returned.config)
     if stored != run.config:
-        changed = sorted(k for k in set(stored) | set(run.config)
-                         if stored.get(k) != run.config.get(k))
+        changed = differing_keys(stored, run.config)
         raise ValueError(f"{target / 'config.json'}: the returned run was trained with "
                          f"another config than planned (differs in: {', '.join(changed)})")
 

@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -32,6 +32,9 @@ from benchmark.runs import (
     write_json_atomic,
 )
 from envs.info import REWARD_TERMS
+
+if TYPE_CHECKING:
+    from benchmark.configs import Experiment
 
 # progress(done_timesteps, total_timesteps); called every PROGRESS_EVERY decisions
 Progress = Callable[[int, int], None]
@@ -243,6 +246,23 @@ def default_experiment(scenario: str) -> str:
     return "fig11"
 
 
+def training_experiment(name: str | None, scenario: str) -> Experiment:
+    """The experiment ``name`` (default: :func:`default_experiment` of ``scenario``), refused
+    when it trains no runs of its own (Fig. 12 draws on Fig. 10's)."""
+    from benchmark.configs import ConfigError, Experiment, load_experiment
+
+    experiment = load_experiment(name or default_experiment(scenario))
+    if not isinstance(experiment, Experiment):
+        raise ConfigError(f"experiment {experiment.name!r} trains no runs of its own; "
+                          f"use {experiment.uses.experiment!r}")
+    return experiment
+
+
+def differing_keys(first: dict[str, Any], second: dict[str, Any]) -> list[str]:
+    """The top-level keys whose values differ between two run configs (or exist in one)."""
+    return sorted(k for k in set(first) | set(second) if first.get(k) != second.get(k))
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from benchmark.configs import ALGORITHM_ORDER
 
@@ -270,18 +290,13 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
     """The run config and directory that ``bench train`` arguments describe."""
     from benchmark.configs import (
         ConfigError,
-        Experiment,
-        load_experiment,
         load_hyperparams,
         load_profile,
         parse_overrides,
         resolve_run,
     )
 
-    experiment = load_experiment(args.experiment or default_experiment(args.scenario))
-    if not isinstance(experiment, Experiment):
-        raise ConfigError(f"experiment {experiment.name!r} trains no runs of its own; "
-                          f"use {experiment.uses.experiment!r}")
+    experiment = training_experiment(args.experiment, args.scenario)
     overrides = parse_overrides(args.overrides)
     if args.params is not None:
         from benchmark.params_file import load_params_file
@@ -303,11 +318,10 @@ def check_stored_config(config: dict[str, Any], paths: RunPaths) -> None:
     if paths.train_done.is_file() and paths.config.is_file():
         stored = read_json(paths.config)
         if stored != config:
-            changed = sorted(k for k in set(stored) | set(config) if stored.get(k) != config.get(k))
             raise ConfigError(
                 f"{paths.config}: this finished run was trained with a different config "
-                f"(differs in: {', '.join(changed)}); use another --runs folder or delete "
-                f"{paths.root}")
+                f"(differs in: {', '.join(differing_keys(stored, config))}); use another "
+                f"--runs folder or delete {paths.root}")
 
 
 def run(args: argparse.Namespace) -> int:

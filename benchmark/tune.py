@@ -26,7 +26,6 @@ the trial of a killed worker as failed, and running the command again carries on
 from __future__ import annotations
 
 import argparse
-import fcntl
 import itertools
 import math
 import time
@@ -43,6 +42,7 @@ import pandas as pd
 from optuna.trial import TrialState
 
 from benchmark.configs import ConfigError, Experiment, Profile
+from benchmark.report_file import exclusive_lock
 from benchmark.runs import RunPaths, write_json_atomic
 
 OBJECTIVES: tuple[str, ...] = ("win_rate", "normalised_return")
@@ -115,12 +115,8 @@ def open_storage(url: str) -> optuna.storages.BaseStorage:
     Path(database).parent.mkdir(parents=True, exist_ok=True)
     # Two workers creating the tables of one new file at once collide; a lock beside the
     # file lets one create them and the other find them.
-    with open(f"{database}.lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        try:
-            return _rdb_storage(text, {"connect_args": {"timeout": 120}})
-        finally:
-            fcntl.flock(lock, fcntl.LOCK_UN)
+    with exclusive_lock(f"{database}.lock"):
+        return _rdb_storage(text, {"connect_args": {"timeout": 120}})
 
 
 def _rdb_storage(url: str, engine_kwargs: dict[str, Any]) -> optuna.storages.RDBStorage:
@@ -376,14 +372,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def resolve_tuning(args: argparse.Namespace, study_name: str) -> Tuning:
-    from benchmark.configs import load_experiment, load_profile, parse_overrides
+    from benchmark.configs import load_profile, parse_overrides
     from benchmark.search_spaces import load_search_space
-    from benchmark.train import default_experiment
+    from benchmark.train import training_experiment
 
-    experiment = load_experiment(args.experiment or default_experiment(args.scenario))
-    if not isinstance(experiment, Experiment):
-        raise ConfigError(f"experiment {experiment.name!r} trains no runs of its own; "
-                          f"use {experiment.uses.experiment!r}")
+    experiment = training_experiment(args.experiment, args.scenario)
     profile = load_profile(args.profile)
     seeds = tuple(int(s) for s in (args.seeds or profile.seeds))
     overrides = parse_overrides(args.overrides)

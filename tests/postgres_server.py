@@ -8,7 +8,6 @@ means a step that should have worked did not (fail, with the output that says wh
 
 from __future__ import annotations
 
-import fcntl
 import os
 import pwd
 import re
@@ -21,6 +20,8 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+
+from benchmark.report_file import exclusive_lock
 
 URL_ENV = "TZSG3D_TEST_POSTGRES_URL"
 DEBIAN_LIB_ROOT = Path("/usr/lib/postgresql")
@@ -130,17 +131,6 @@ def install_command_prefix(
     )
 
 
-@contextmanager
-def _install_lock(lock_path: Path) -> Iterator[None]:
-    """Serialise installs across test workers: apt holds its own lock and fails, not waits."""
-    with open(lock_path, "a") as lock_file:
-        fcntl.flock(lock_file, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(lock_file, fcntl.LOCK_UN)
-
-
 def install_server_package(
     prefix: Sequence[str],
     apt_get: str = "apt-get",
@@ -151,7 +141,8 @@ def install_server_package(
 
     Raises PostgresSetupError with apt's output when the install fails or leaves no binaries.
     """
-    with _install_lock(lock_path):
+    # Serialise installs across test workers: apt holds its own lock and fails, not waits.
+    with exclusive_lock(lock_path):
         already = find()  # another worker may have installed it while this one waited
         if already is not None:
             return already
