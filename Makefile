@@ -1,19 +1,42 @@
-# Two entry points: `make test` (CI) and `make reproduce` (the paper's experiments).
+# Two entry points: `make test` (CI) and `make reproduce` (the paper's experiments). Both
+# install exactly requirements/lock.txt into .venv; `make lock` refreshes the lock and runs
+# the suite on it; `make test-latest` runs the suite on the newest releases pyproject.toml
+# allows, in .venv-latest, to see the next break before a lock refresh meets it.
+PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
+LOCK := requirements/lock.txt
+LOCKED := $(VENV)/.locked
 STAMP := $(VENV)/.installed
+# Where `make lock` finds torch's CPU wheel: this machine keeps it in /opt/wheels; elsewhere
+# TORCH_WHEELS=https://download.pytorch.org/whl/cpu/torch/ (and, to install the lock,
+# PIP_EXTRA_INDEX_URL=https://download.pytorch.org/whl/cpu).
+TORCH_WHEELS ?= /opt/wheels
+UV_VERSION := 0.13.15
+TOOLS := .venv-tools
+LATEST := .venv-latest
 
-.PHONY: test reproduce lint clean
+.PHONY: test reproduce lint clean lock check-lock test-latest
 
-$(STAMP): pyproject.toml
-	test -x $(PY) || python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e ".[dev]"
+# A stale lock stops here, in one line, before anything is installed.
+check-lock:
+	@$(PYTHON) requirements/lock.py check
+
+# The venv is rebuilt from nothing whenever the lock changes, so it holds the lock and
+# nothing else; --require-hashes refuses any file the lock does not name.
+$(LOCKED): $(LOCK) | check-lock
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --no-deps --require-hashes -r $(LOCK)
+	touch $(LOCKED)
+
+$(STAMP): $(LOCKED) pyproject.toml
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m pip check
 	touch $(STAMP)
 
-test: $(STAMP)
-	$(PY) -m ruff check envs algos benchmark tests
+test: check-lock $(STAMP)
+	$(PY) -m ruff check envs algos benchmark tests requirements
 	$(PY) -m pytest -n 2 --dist loadgroup
 	$(VENV)/bin/bench check --profile smoke
 
@@ -22,15 +45,43 @@ ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
 
 # The paper's experiments at the `quick` profile (about 26 minutes on 2 cores; resumable:
 # re-running skips finished runs), then the expert match-ups and the performance figures.
-reproduce: $(STAMP)
+reproduce: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile quick --jobs 2 --out reports
 	$(VENV)/bin/bench perf reproduce --runs runs --markdown reports/perf.md
 	$(VENV)/bin/bench play --report reports/experts.md --rounds 100 --seed 0
 	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
-lint: $(STAMP)
-	$(PY) -m ruff check envs algos benchmark tests
+# Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
+# once it passes (bench check's metrics unchanged), record the new package set in the reference.
+lock:
+	test -x $(TOOLS)/bin/uv || { $(PYTHON) -m venv $(TOOLS) && \
+		$(TOOLS)/bin/python -m pip install --quiet uv==$(UV_VERSION); }
+	$(PYTHON) requirements/lock.py compile --uv $(TOOLS)/bin/uv --find-links $(TORCH_WHEELS)
+	$(MAKE) test
+	$(VENV)/bin/bench check --profile smoke --update --reason "make lock: the package set of the refreshed requirements/lock.txt"
+
+# The suite on the newest releases (torch excepted: the CPU build stays), in a venv of its
+# own, rebuilt every time; a failure names itself and leaves .venv and the lock alone.
+test-latest:
+	rm -rf $(LATEST)
+	$(PYTHON) -m venv $(LATEST)
+	$(LATEST)/bin/python -m pip install --quiet --upgrade pip
+	$(LATEST)/bin/python -m pip install --quiet torch==2.13.0
+	$(LATEST)/bin/python -m pip install --quiet -e ".[dev]"
+	@$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/freeze.txt
+	@echo "make test-latest: newer than requirements/lock.txt:"
+	@$(LATEST)/bin/python requirements/lock.py newer $(LATEST)/freeze.txt
+	@{ $(LATEST)/bin/python -m ruff check envs algos benchmark tests requirements && \
+	   $(LATEST)/bin/python -m pytest -n 2 --dist loadgroup && \
+	   $(LATEST)/bin/bench check --profile smoke; } \
+	|| { echo "make test-latest: FAILED on the newest releases listed above; the lock keeps" \
+	          "make test green; fix the code or bound the range in pyproject.toml (with a" \
+	          "comment naming the break), then make lock" >&2; exit 1; }
+	@echo "make test-latest: passed on the newest releases; make lock would adopt them"
+
+lint: check-lock $(STAMP)
+	$(PY) -m ruff check envs algos benchmark tests requirements
 
 clean:
-	rm -rf $(VENV) .pytest_cache
+	rm -rf $(VENV) $(LATEST) $(TOOLS) .pytest_cache

@@ -38,6 +38,7 @@ from typing import Any
 from pydantic import Field, model_validator
 
 from benchmark.configs import _Strict
+from benchmark.machine import installed_packages
 from benchmark.runs import read_json, write_json_atomic
 
 EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
@@ -107,6 +108,9 @@ class HistoryEntry(_Strict):
     reason: str = Field(min_length=1)
     command: str
     changed: dict[str, tuple[float | None, float | None]]
+    packages_changed: list[str] = Field(default_factory=list)
+    """``name old -> new`` for each installed package that differs from the previous
+    reference's (a lock refresh)."""
 
 
 class Reference(_Strict):
@@ -117,6 +121,11 @@ class Reference(_Strict):
     machine: dict[str, Any]
     environment: dict[str, str] = Field(default_factory=dict)
     """The kernel settings the runs were made under (``portable_kernels.PORTABLE_KERNELS``)."""
+    packages: dict[str, str] = Field(default_factory=dict)
+    """Every installed distribution, ``{name: version}``: under ``make test`` exactly
+    ``requirements/lock.txt`` (empty in a reference made before the lock)."""
+    packages_sha256: str | None = None
+    """:func:`benchmark.machine.packages_digest` of ``packages``, the lock's identity."""
     created_utc: str
     bands: dict[str, Band]
     """Band per metric kind, with the reason for its width."""
@@ -179,11 +188,13 @@ def _loaded(value: float | None) -> float:
 
 def updated_reference(previous: Reference | None, measured: Mapping[str, float], *,
                       profile: str, reason: str, command: str, machine: dict[str, Any],
-                      now: str) -> Reference:
+                      now: str, packages: Mapping[str, str] | None = None) -> Reference:
     """``previous`` with the measured values, its bands (per kind and per metric) and their
     reasons kept, and one more history entry naming every value that changed. A kind new
     to the reference takes its band from :data:`DEFAULT_BANDS`; a metric no longer
-    measured is dropped."""
+    measured is dropped. ``packages`` is the installed package set the values were
+    measured with (:func:`benchmark.machine.installed_packages`)."""
+    from benchmark.machine import package_differences, packages_digest
     from benchmark.portable_kernels import PORTABLE_KERNELS
 
     old = previous.metrics if previous is not None else {}
@@ -204,10 +215,15 @@ def updated_reference(previous: Reference | None, measured: Mapping[str, float],
             bands[kind] = DEFAULT_BANDS.get(kind, Band(band=0.0, reason="no default band"))
     for name in sorted(set(old) - set(measured)):
         changed[name] = (old[name].value, None)
+    packages = dict(packages or {})
+    packages_changed = package_differences(previous.packages if previous is not None else {},
+                                           packages)
     history = list(previous.history) if previous is not None else []
-    history.append(HistoryEntry(utc=now, reason=reason, command=command, changed=changed))
+    history.append(HistoryEntry(utc=now, reason=reason, command=command, changed=changed,
+                                packages_changed=packages_changed))
     return Reference(profile=profile, command=f"bench check --profile {profile}",
-                     machine=machine, environment=dict(PORTABLE_KERNELS),
+                     machine=machine, environment=dict(PORTABLE_KERNELS), packages=packages,
+                     packages_sha256=packages_digest(packages) if packages else None,
                      created_utc=previous.created_utc if previous is not None else now,
                      bands=bands, metrics=metrics, history=history)
 
@@ -414,7 +430,8 @@ def run(args: argparse.Namespace) -> int:
         updated = updated_reference(
             reference, measured, profile=args.profile, reason=args.reason.strip(),
             command=shlex.join(["bench", *sys.argv[1:]]), machine=machine_description(),
-            now=datetime.now(UTC).isoformat(timespec="seconds"))
+            now=datetime.now(UTC).isoformat(timespec="seconds"),
+            packages=installed_packages())
         save_reference(reference_path, updated)
         console.print(f"bench check: {reference_path} updated, {len(measured)} metrics, "
                       f"{len(updated.history[-1].changed)} changed")
@@ -425,16 +442,43 @@ def run(args: argparse.Namespace) -> int:
     if reference.environment != PORTABLE_KERNELS:
         console.print(f"[yellow]note:[/yellow] {reference_path} was measured under "
                       f"{reference.environment}, these runs under {PORTABLE_KERNELS}")
+    other_packages = packages_note(reference, installed_packages())
+    if other_packages:
+        console.print(f"[yellow]note:[/yellow] {reference_path}: {other_packages}")
     moved = compare(reference, measured)
     if moved:
         console.print(f"bench check: {len(moved)} of {len(set(reference.metrics) | set(measured))}"
                       f" metrics moved against {reference_path}:")
         print(moved_table(moved), flush=True)
         _explain_machine(reference, console)
+        if other_packages:
+            console.print("note: the installed packages differ from the reference's (above); "
+                          "`make test` installs requirements/lock.txt exactly")
         return 1
     console.print(f"bench check: all {len(measured)} metrics within their bands of "
                   f"{reference_path} (profile {args.profile})")
+    if other_packages:
+        console.print("note: the metrics agree under other packages; after a lock refresh "
+                      "record them with bench check --update --reason 'lock refresh'")
     return 0
+
+
+def packages_note(reference: Reference, here: Mapping[str, str]) -> str | None:
+    """Why this environment is not the reference's, in one line, or None when it is.
+
+    Results are pinned to the bit, so this is said before any metric is compared."""
+    from benchmark.machine import package_differences, packages_digest
+
+    if not reference.packages:
+        return ("records no package set (made before requirements/lock.txt); "
+                "bench check --update records it")
+    if dict(here) == reference.packages:
+        return None
+    differences = package_differences(reference.packages, dict(here))
+    shown = ", ".join(differences[:6]) + (f" and {len(differences) - 6} more"
+                                          if len(differences) > 6 else "")
+    return (f"measured with packages sha256 {(reference.packages_sha256 or '')[:12]}, this "
+            f"environment has {packages_digest(dict(here))[:12]}: {shown}")
 
 
 def _measure_in(runs_root: Path, profile: str, jobs: int, console: Any

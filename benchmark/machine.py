@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import hashlib
 import platform
+import re
+from importlib import metadata
 from pathlib import Path
+
+PROJECT = "tzsg3d"
+"""The distribution name of this project, left out of the package set."""
 
 
 def cpu_model() -> str:
@@ -15,3 +21,32 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or platform.machine()
+
+
+def _canonical(name: str) -> str:
+    """A distribution name as PyPI compares them (PEP 503)."""
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def installed_packages() -> dict[str, str]:
+    """Every distribution installed beside this project, ``{name: version}``, sorted.
+
+    Under ``make test`` this is exactly ``requirements/lock.txt``; results are pinned to
+    the bit, so a reference records it and a check run elsewhere can say what differs.
+    """
+    found = {_canonical(dist.metadata["Name"]): dist.version
+             for dist in metadata.distributions() if dist.metadata["Name"]}
+    found.pop(_canonical(PROJECT), None)
+    return dict(sorted(found.items()))
+
+
+def packages_digest(packages: dict[str, str]) -> str:
+    """sha256 of the ``name==version`` lines of a package set (a lock's identity)."""
+    lines = "\n".join(f"{name}=={version}" for name, version in sorted(packages.items()))
+    return hashlib.sha256(lines.encode()).hexdigest()
+
+
+def package_differences(before: dict[str, str], after: dict[str, str]) -> list[str]:
+    """``name old -> new`` for each package whose version differs (``-`` where absent)."""
+    return [f"{name} {before.get(name, '-')} -> {after.get(name, '-')}"
+            for name in sorted(set(before) | set(after)) if before.get(name) != after.get(name)]

@@ -21,6 +21,15 @@ trains it again. A driver that is killed takes its tasks with it (Ray ends a dea
 workers); their scratch directories (``tzsg3d-run-*`` in the node's temporary folder) may be
 left behind. Every node needs this project installed in the same Python environment as
 the driver (same Python, ``ray`` and ``torch`` versions), as for any Ray job.
+
+Ray's token authentication (``RAY_AUTH_MODE=token``, the default of Ray 2.61) needs the
+driver to hold the cluster's token: in ``RAY_AUTH_TOKEN``, in the file ``RAY_AUTH_TOKEN_PATH``
+names, or in ``~/.ray/auth_token`` (``ray get-auth-token`` on the head node prints it). A
+missing or wrong token is an :class:`ExecutorError` saying how to give it, at once rather
+than after Ray's retries. The driver passes the tasks no token: their workers are the
+cluster's processes and use the token their node was started with. A cluster started with
+``RAY_AUTH_MODE=disabled``, or with a Ray that has no token authentication, takes a driver
+with the same setting and no token.
 """
 
 from __future__ import annotations
@@ -51,7 +60,8 @@ OnFinished = Callable[[PlannedRun, "dict[str, Any] | None", "BaseException | Non
 
 
 class ExecutorError(Exception):
-    """The Ray executor cannot start: missing package, bad or unreachable ``--address``."""
+    """The Ray executor cannot start: missing package, bad or unreachable ``--address``, or
+    a cluster this driver cannot authenticate to (no or a wrong token)."""
 
 
 def check_ray_arguments(executor: str, address: str | None) -> None:
@@ -195,6 +205,8 @@ def execute_on_ray(todo: list[PlannedRun], jobs: int, address: str,
     try:
         ray.init(address=address, log_to_driver=False, configure_logging=False)
     except Exception as error:  # ray raises ConnectionError, ValueError, RuntimeError...
+        if _is_authentication_error(ray, error):
+            raise ExecutorError(_authentication_message(address, error)) from error
         raise ExecutorError(f"--address {address}: cannot connect to a Ray cluster "
                             f"({type(error).__name__}: {error})") from error
     try:
@@ -239,6 +251,23 @@ def _check_reachable(address: str) -> None:
         raise ExecutorError(f"--address {address}: no Ray cluster answers there ({error}); "
                             f"start one with `ray start --head --port {port}` or give the "
                             f"address of a running one") from error
+
+
+def _is_authentication_error(ray: Any, error: Exception) -> bool:
+    """Whether ``ray.init`` failed on token authentication (a Ray without it has no such error)."""
+    authentication_error = getattr(ray.exceptions, "AuthenticationError", None)
+    return authentication_error is not None and isinstance(error, authentication_error)
+
+
+def _authentication_message(address: str, error: Exception) -> str:
+    """One line: Ray's reason (its first sentence, without its long advice) and the fix."""
+    reason = " ".join(str(getattr(error, "message", None) or error).split())
+    reason = reason.split(". ")[0].rstrip(".")
+    return (f"--address {address}: cannot authenticate to the Ray cluster ({reason}); give "
+            f"this driver the cluster's token with RAY_AUTH_MODE=token and RAY_AUTH_TOKEN="
+            f"<token> or RAY_AUTH_TOKEN_PATH=<file> (default ~/.ray/auth_token; `ray "
+            f"get-auth-token` on the head node prints it), or set RAY_AUTH_MODE=disabled "
+            f"if the cluster was started with RAY_AUTH_MODE=disabled")
 
 
 def _cause(error: Exception) -> BaseException:

@@ -22,11 +22,13 @@ from benchmark.check import (
     load_reference,
     metric_kind,
     moved_table,
+    packages_note,
     save_reference,
     updated_reference,
     within_band,
 )
 from benchmark.cli import main
+from benchmark.machine import installed_packages, packages_digest
 
 pytestmark = pytest.mark.xdist_group("check")
 
@@ -155,6 +157,47 @@ def test_nan_is_stored_as_null_and_unchanged_nan_is_not_history(tmp_path: Path) 
     second = updated_reference(load_reference(path), {name: math.nan}, profile="smoke",
                                reason="b", command="c", machine={}, now="t2")
     assert second.history[-1].changed == {}
+
+
+def test_update_records_the_package_set_and_what_changed_in_it() -> None:
+    first = updated_reference(None, {WIN: 0.0}, profile="smoke", reason="a", command="c",
+                              machine={}, now="t", packages={"numpy": "2.4.6", "ray": "2.60.0"})
+    assert first.packages == {"numpy": "2.4.6", "ray": "2.60.0"}
+    assert first.packages_sha256 == packages_digest(first.packages)
+    second = updated_reference(first, {WIN: 0.0}, profile="smoke", reason="lock refresh",
+                               command="c", machine={}, now="t2",
+                               packages={"numpy": "2.4.6", "ray": "2.61.0", "uv": "0.13.15"})
+    assert second.history[-1].changed == {}
+    assert second.history[-1].packages_changed == ["ray 2.60.0 -> 2.61.0", "uv - -> 0.13.15"]
+    assert second.packages_sha256 != first.packages_sha256
+
+
+def test_packages_note_says_what_differs_before_any_metric_is_compared() -> None:
+    reference = updated_reference(None, {WIN: 0.0}, profile="smoke", reason="a", command="c",
+                                  machine={}, now="t", packages={"numpy": "2.4.6"})
+    assert packages_note(reference, {"numpy": "2.4.6"}) is None
+    note = packages_note(reference, {"numpy": "2.5.0", "scipy": "1.17.1"})
+    assert note is not None
+    assert "numpy 2.4.6 -> 2.5.0" in note and "scipy - -> 1.17.1" in note
+    assert reference.packages_sha256 is not None and reference.packages_sha256[:12] in note
+    old = updated_reference(None, {WIN: 0.0}, profile="smoke", reason="a", command="c",
+                            machine={}, now="t")
+    assert "records no package set" in (packages_note(old, {"numpy": "2.4.6"}) or "")
+
+
+def test_installed_packages_are_this_environment_without_the_project() -> None:
+    import numpy
+
+    here = installed_packages()
+    assert here["numpy"] == numpy.__version__
+    assert "tzsg3d" not in here and list(here) == sorted(here)
+
+
+def test_the_committed_reference_records_a_package_set_with_its_digest() -> None:
+    committed = load_reference(COMMITTED)
+    assert committed.packages, "bench check --update records the installed package set"
+    assert committed.packages_sha256 == packages_digest(committed.packages)
+    assert committed.packages["torch"] == "2.13.0+cpu"
 
 
 # -- reference file errors --------------------------------------------------------------------

@@ -1,12 +1,14 @@
 """``bench reproduce --executor ray``: a real local Ray instance gives the same stored results
-as the local process pool, finished runs are skipped, and a returned run directory is
-installed all at once or not at all."""
+as the local process pool, finished runs are skipped, a returned run directory is
+installed all at once or not at all, and a driver without the cluster's token is refused
+with an error saying how to give it (the test cluster runs with RAY_AUTH_MODE=token)."""
 
 from __future__ import annotations
 
 import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -72,8 +74,24 @@ def _stored_results(runs_root: Path, experiment: str) -> dict[str, object]:
 
 
 @pytest.fixture(scope="module")
-def ray_address() -> Iterator[str]:
-    """A separate Ray head on free ports (2 CPUs), stopped with its process group."""
+def ray_token() -> Iterator[tuple[str, Path]]:
+    """A fresh token for the test cluster, in a file of its own (never ``~/.ray``)."""
+    token_dir = Path(tempfile.mkdtemp(prefix="tzray-token-"))
+    token_path = token_dir / "auth_token"
+    token_path.write_text(secrets.token_hex(32))
+    token_path.chmod(0o600)
+    try:
+        yield token_path.read_text(), token_path
+    finally:
+        shutil.rmtree(token_dir, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def ray_address(ray_token: tuple[str, Path]) -> Iterator[str]:
+    """A separate Ray head on free ports (2 CPUs) with token authentication, stopped with
+    its process group; while it runs, this process (its in-process drivers and the ``bench``
+    subprocesses) holds its token in RAY_AUTH_TOKEN, with RAY_AUTH_MODE=token."""
+    token, token_path = ray_token
     ray_script = Path(sys.executable).parent / "ray"
     temp_dir = tempfile.mkdtemp(prefix="tzray-")  # short: Ray's socket paths have a limit
     ports = _free_ports(len(RAY_PORT_FLAGS))
@@ -88,6 +106,10 @@ def ray_address() -> Iterator[str]:
     # must get them from the driver, or the executors' results would differ in the bits.
     env = {key: value for key, value in os.environ.items() if key not in PORTABLE_KERNELS}
     env["RAY_USAGE_STATS_ENABLED"] = "0"
+    # Token authentication asked for, not left to Ray's default (which differs between
+    # versions); the cluster reads its token from the file, the drivers from the variable.
+    env.pop("RAY_AUTH_TOKEN", None)
+    env.update(RAY_AUTH_MODE="token", RAY_AUTH_TOKEN_PATH=str(token_path))
     with log_path.open("w") as log:
         process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env,
                                    start_new_session=True)
@@ -97,7 +119,11 @@ def ray_address() -> Iterator[str]:
             assert process.poll() is None, log_path.read_text()[-3000:]
             assert time.monotonic() < deadline, log_path.read_text()[-3000:]
             time.sleep(0.2)
-        yield f"127.0.0.1:{ports[0]}"
+        with pytest.MonkeyPatch.context() as driver:  # undone before the cluster stops
+            driver.setenv("RAY_AUTH_MODE", "token")
+            driver.setenv("RAY_AUTH_TOKEN", token)
+            driver.delenv("RAY_AUTH_TOKEN_PATH", raising=False)
+            yield f"127.0.0.1:{ports[0]}"
     finally:
         _stop_process_group(process)
         shutil.rmtree(temp_dir, ignore_errors=True)
@@ -195,6 +221,76 @@ def test_progress_reaches_the_driver_and_a_failed_run_does_not_stop_the_others(
     own = [event for event in events if event[1] == good.label]
     assert ("message", good.label, "train", "1000/1000") in own
     assert own[-2:] == [("message", good.label, "evaluate", "1/1"), ("finished", good.label, "ok")]
+
+
+# What a driver without the cluster's token runs: the error execute_on_ray raises, as JSON.
+_CONNECT = """
+import json, sys
+from benchmark.ray_executor import ExecutorError, execute_on_ray
+try:
+    execute_on_ray([], 1, sys.argv[1], print, print)
+except ExecutorError as error:
+    print(json.dumps({"type": type(error).__name__, "message": str(error)}))
+else:
+    print(json.dumps({"type": None}))
+"""
+
+
+def _driver_env(token: str | None, home: Path) -> dict[str, str]:
+    """This process's environment with ``token`` (or none at all) for the cluster."""
+    env = {**os.environ, "RAY_AUTH_MODE": "token", "HOME": str(home), "COLUMNS": "1000"}
+    env.pop("RAY_AUTH_TOKEN_PATH", None)
+    env.pop("RAY_AUTH_TOKEN", None)
+    if token is not None:
+        env["RAY_AUTH_TOKEN"] = token
+    return env
+
+
+def _skip_without_token_authentication() -> None:
+    ray = pytest.importorskip("ray")
+    if not hasattr(ray.exceptions, "AuthenticationError"):
+        pytest.skip(f"ray {ray.__version__} has no token authentication")
+
+
+@pytest.mark.parametrize("wrong", [True, False], ids=["wrong-token", "no-token"])
+def test_driver_without_the_clusters_token_is_refused_with_the_fix(
+    ray_address: str, ray_token: tuple[str, Path], wrong: bool, tmp_path: Path
+) -> None:
+    _skip_without_token_authentication()
+    token = secrets.token_hex(32) if wrong else None
+    started = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", _CONNECT, ray_address],
+                          capture_output=True, text=True, timeout=120,
+                          env=_driver_env(token, tmp_path))
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert time.monotonic() - started < 60  # refused at once, not after Ray's retries
+    error = json.loads(done.stdout.strip().splitlines()[-1])
+    assert error["type"] == "ExecutorError", done.stdout[-2000:] + done.stderr[-2000:]
+    message = error["message"]
+    assert "\n" not in message
+    assert message.startswith(f"--address {ray_address}: cannot authenticate to the Ray "
+                              f"cluster (")
+    for fix in ("RAY_AUTH_MODE=token", "RAY_AUTH_TOKEN=<token>", "RAY_AUTH_TOKEN_PATH=<file>",
+                "`ray get-auth-token` on the head node", "RAY_AUTH_MODE=disabled"):
+        assert fix in message
+    assert ray_token[0] not in message
+
+
+def test_bench_reproduce_with_a_wrong_token_is_an_error_not_a_traceback(
+    ray_address: str, tmp_path: Path
+) -> None:
+    _skip_without_token_authentication()
+    done = subprocess.run(
+        _bench(*REPRODUCE, "--runs", str(tmp_path / "runs"), "--executor", "ray",
+               "--address", ray_address),
+        capture_output=True, text=True, timeout=300,
+        env=_driver_env(secrets.token_hex(32), tmp_path))
+    assert done.returncode == 2, done.stdout[-2000:] + done.stderr[-2000:]
+    assert "Traceback" not in done.stdout + done.stderr
+    (line,) = [line for line in done.stdout.splitlines() if line.startswith("error:")]
+    assert line.startswith(f"error: --address {ray_address}: cannot authenticate")
+    assert "RAY_AUTH_TOKEN=<token>" in line
+    assert not list((tmp_path / "runs").glob("fig11/*/*/seed_0/train_done.json"))
 
 
 def test_unreachable_address_is_an_error_naming_the_flag(tmp_path: Path) -> None:
