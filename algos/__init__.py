@@ -28,7 +28,8 @@ from typing import Any
 
 import gymnasium as gym
 
-__all__ = ["ALGOS", "AlgoSpec", "build", "check_hyperparameters"]
+__all__ = ["ALGOS", "AlgoSpec", "HyperparameterTypeError", "build", "check_hyperparameter_types",
+           "check_hyperparameters"]
 
 
 def _resolve(ref: str) -> Any:
@@ -188,3 +189,51 @@ def check_hyperparameters(name: str, cls: type, hyperparams: dict[str, Any]) -> 
             f"{name} ({cls.__name__}): unknown hyperparameter(s) {unknown}; "
             f"allowed: {', '.join(sorted(allowed))}"
         )
+
+
+class HyperparameterTypeError(ValueError):
+    """A hyperparameter's value does not fit its constructor annotation; ``key`` names it."""
+
+    def __init__(self, key: str, value: Any, expected: str) -> None:
+        super().__init__(f"{key}={value!r}: expected {expected}")
+        self.key = key
+
+
+def check_hyperparameter_types(cls: type, hyperparams: dict[str, Any]) -> None:
+    """Check each value against the annotation of the constructor argument it goes to, so
+    that ``learning_rate="abc"`` fails here in one line rather than inside training.
+
+    Values are only checked, never converted; an annotation pydantic cannot express (an
+    arbitrary class) checks ``isinstance``, and one that cannot be resolved is skipped.
+    """
+    from pydantic import ConfigDict, TypeAdapter, ValidationError
+
+    annotations: dict[str, Any] = {}
+    for klass in reversed(cls.__mro__):
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        try:
+            parameters = inspect.signature(init, eval_str=True).parameters
+        except (NameError, TypeError, SyntaxError):
+            continue
+        annotations.update({key: p.annotation for key, p in parameters.items()
+                            if p.annotation is not inspect.Parameter.empty})
+    for key, value in hyperparams.items():
+        annotation = annotations.get(key)
+        if annotation is None or annotation is Any:
+            continue
+        try:
+            adapter = TypeAdapter(annotation, config=ConfigDict(arbitrary_types_allowed=True))
+        except Exception:  # noqa: BLE001 - pydantic cannot express it: nothing to check
+            continue
+        try:
+            adapter.validate_python(value)
+        except ValidationError:
+            raise HyperparameterTypeError(key, value, _type_name(annotation)) from None
+
+
+def _type_name(annotation: Any) -> str:
+    text = getattr(annotation, "__name__", None) if isinstance(annotation, type) else None
+    text = text or str(annotation)
+    return text.replace("typing.", "").replace("collections.abc.", "")

@@ -37,9 +37,10 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from benchmark.configs import _Strict
 from benchmark.machine import installed_packages
+from benchmark.messages import print_error
 from benchmark.runs import read_json, write_json_atomic
+from envs.config_files import StrictModel
 
 EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
 """The experiments that train (Fig. 12 replays Fig. 10's runs and adds no metric)."""
@@ -70,7 +71,7 @@ class CheckError(ValueError):
 
 
 # -- the reference file ----------------------------------------------------------------------
-class Band(_Strict):
+class Band(StrictModel):
     """How far a metric may move, and why that far."""
 
     band: float = Field(ge=0)
@@ -83,7 +84,7 @@ DEFAULT_BANDS: dict[str, Band] = {kind: Band(band=0.0, reason=_MEASURED_REASON)
 reference, and for a kind new to an existing one."""
 
 
-class MetricEntry(_Strict):
+class MetricEntry(StrictModel):
     """One metric of a reference: ``value`` null is NaN (a series that never converged).
 
     ``band`` and ``reason`` (together) give this metric a band of its own instead of its
@@ -101,7 +102,7 @@ class MetricEntry(_Strict):
         return self
 
 
-class HistoryEntry(_Strict):
+class HistoryEntry(StrictModel):
     """One ``--update``: what it changed, ``{name: [old, new]}`` (null: absent or NaN)."""
 
     utc: str
@@ -113,7 +114,7 @@ class HistoryEntry(_Strict):
     reference's (a lock refresh)."""
 
 
-class Reference(_Strict):
+class Reference(StrictModel):
     """``reports/reference/<profile>.json``."""
 
     profile: str
@@ -417,7 +418,7 @@ def run(args: argparse.Namespace) -> int:
             with tempfile.TemporaryDirectory(prefix="bench-check-") as folder:
                 measured, failed = _measure_in(Path(folder), args.profile, args.jobs, console)
     except (CheckError, ConfigError) as error:
-        console.print(f"[red]error:[/red] {error}")
+        print_error(console, error)
         return 2
     if failed:
         console.print(f"[red]{len(failed)} run(s) failed:[/red] {', '.join(failed)}")

@@ -17,10 +17,19 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator
 
+from envs.config_files import (
+    ConfigFileError,
+    StrictModel,
+    config_dir,
+    parse_yaml,
+    resolve_config,
+    validate,
+)
+from envs.config_files import read_yaml as _read_yaml
 from envs.experts import EXPERT_NAMES
-from envs.scenario import config_dir, list_scenarios
+from envs.scenario import list_scenarios
 
 ALGORITHM_ORDER: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "lstm_dqn_her")
 ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
@@ -31,12 +40,10 @@ RUN_KEYS: tuple[str, ...] = (
 )
 
 
-class ConfigError(ValueError):
+class ConfigError(ConfigFileError):
     """A config failed to load or resolve; the message names file, field and allowed values."""
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 def _known(value: str, allowed: Sequence[str], what: str) -> str:
@@ -45,7 +52,7 @@ def _known(value: str, allowed: Sequence[str], what: str) -> str:
     return value
 
 
-class AlgorithmEntry(_Strict):
+class AlgorithmEntry(StrictModel):
     """One algorithm of ``hyperparams.yaml``: which env it learns on and its arguments."""
 
     env_id: Literal["TZSG3D-v0", "TZSG3D-Goal-v0"]
@@ -53,7 +60,7 @@ class AlgorithmEntry(_Strict):
     hyperparams: dict[str, Any] = Field(default_factory=dict)
 
 
-class HyperparamsFile(_Strict):
+class HyperparamsFile(StrictModel):
     defaults: dict[str, Any] = Field(default_factory=dict)
     algorithms: dict[str, AlgorithmEntry]
 
@@ -69,7 +76,7 @@ class HyperparamsFile(_Strict):
         return {**copy.deepcopy(self.defaults), **copy.deepcopy(self.algorithms[algo].hyperparams)}
 
 
-class Evaluation(_Strict):
+class Evaluation(StrictModel):
     opponents: list[str]
     rounds: int = Field(gt=0)
     seed: int = Field(ge=0)
@@ -91,7 +98,7 @@ def _check_scenario(name: str) -> str:
     return name
 
 
-class Experiment(_Strict):
+class Experiment(StrictModel):
     """An experiment that trains runs: algorithms x scenarios, each over the profile's seeds."""
 
     name: str
@@ -123,13 +130,13 @@ class Experiment(_Strict):
         return _known(value, EXPERT_NAMES, "opponent")
 
 
-class Uses(_Strict):
+class Uses(StrictModel):
     experiment: str
     algorithms: list[str]
     scenarios: list[str]
 
 
-class DerivedExperiment(_Strict):
+class DerivedExperiment(StrictModel):
     """An experiment with no runs of its own, drawn from another's (Fig. 12 from Fig. 10's)."""
 
     name: str
@@ -137,7 +144,7 @@ class DerivedExperiment(_Strict):
     uses: Uses
 
 
-class Profile(_Strict):
+class Profile(StrictModel):
     description: str = ""
     timesteps: int | None = Field(default=None, gt=0)
     seeds: list[int] = Field(min_length=1)
@@ -151,12 +158,12 @@ class Profile(_Strict):
         return value
 
 
-class ConvergenceClaims(_Strict):
+class ConvergenceClaims(StrictModel):
     fig11: dict[str, int]
     fig10: dict[str, dict[str, int]]
 
 
-class PaperResults(_Strict):
+class PaperResults(StrictModel):
     win_rate_vs_expert: dict[str, float]
     convergence_episode: ConvergenceClaims
     hardware: str = ""
@@ -164,71 +171,18 @@ class PaperResults(_Strict):
 
 
 # -- loading -------------------------------------------------------------------------------
-def _format_validation_error(source: Path | str, error: ValidationError, model: type) -> str:
-    lines = [f"{source}: invalid {model.__name__} ({error.error_count()} problem(s))"]
-    for item in error.errors(include_url=False):
-        loc = item["loc"]
-        field = ".".join(str(part) for part in loc) or "<top level>"
-        message = str(item["msg"]).removeprefix("Value error, ")
-        if item["type"] == "extra_forbidden":
-            message = f"unknown field; allowed here: {', '.join(_fields_at(model, loc[:-1]))}"
-        elif item["type"] == "missing":
-            message = "required field is missing"
-        got = item.get("input")
-        quiet = item["type"] in ("missing", "extra_forbidden") or isinstance(got, dict | list)
-        lines.append(f"  field '{field}': {message}" + ("" if quiet else f" (got {got!r})"))
-    return "\n".join(lines)
-
-
-def _fields_at(model: type, loc: Sequence[Any]) -> list[str]:
-    """Field names of the (nested) model at ``loc``, for "allowed here" messages."""
-    current: Any = model
-    for part in loc:
-        fields = getattr(current, "model_fields", None)
-        if fields is None or part not in fields:
-            # dict-valued fields: step into their value type
-            args = getattr(current, "__args__", ())
-            current = args[-1] if args else current
-            fields = getattr(current, "model_fields", None)
-            if fields is None:
-                return []
-            continue
-        current = fields[part].annotation
-        if getattr(current, "__origin__", None) is dict:
-            current = current.__args__[-1]
-    fields = getattr(current, "model_fields", None)
-    return sorted(fields) if fields else []
-
-
 def read_yaml(path: Path) -> Any:
-    if not path.is_file():
-        raise ConfigError(f"{path}: config file not found")
-    try:
-        return _numbers(yaml.safe_load(path.read_text(encoding="utf-8")))
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML: {error}") from None
+    """The YAML document at ``path`` (see :mod:`envs.config_files` for the number rules)."""
+    return _read_yaml(path, ConfigError)
 
 
 def validate_model(model: type[BaseModel], data: Any, source: Path | str) -> Any:
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{source}: expected a mapping of fields, got {type(data).__name__}")
-    try:
-        return model.model_validate(data)
-    except ValidationError as error:
-        raise ConfigError(_format_validation_error(source, error, model)) from None
+    return validate(model, data, source, ConfigError)
 
 
 def _named(folder: str, name_or_path: str | os.PathLike[str]) -> Path:
     """``paper_configs/<folder>/<name>.yaml`` for a name, the path itself for a path."""
-    text = os.fspath(name_or_path)
-    if isinstance(name_or_path, os.PathLike) or "/" in text or text.endswith((".yaml", ".yml")):
-        return Path(text).expanduser()
-    path = config_dir() / folder / f"{text}.yaml"
-    if not path.is_file():
-        available = sorted(p.stem for p in (config_dir() / folder).glob("*.yaml"))
-        raise ConfigError(f"{path}: no {folder[:-1]} named {text!r}; available: "
-                          f"{', '.join(available)}")
-    return path
+    return resolve_config(folder, name_or_path, folder[:-1], ConfigError)
 
 
 def load_hyperparams(path: Path | str | None = None) -> HyperparamsFile:
@@ -241,6 +195,7 @@ def load_hyperparams(path: Path | str | None = None) -> HyperparamsFile:
         cls = algos.ALGOS[name].algorithm_class(entry.minimax)
         try:
             algos.check_hyperparameters(name, cls, _as_build_arguments(parsed.merged(name)))
+            algos.check_hyperparameter_types(cls, _as_build_arguments(parsed.merged(name)))
         except ValueError as error:
             raise ConfigError(f"{source}: field 'algorithms.{name}.hyperparams': {error}") from None
     return parsed
@@ -295,31 +250,19 @@ def build_arguments(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def parse_overrides(pairs: Sequence[str]) -> dict[str, Any]:
-    """``["key=value", ...]`` with values read as YAML (``0.5``, ``true``, ``[64, 64]``)."""
+    """``["key=value", ...]`` with values read as YAML (``5e-4``, ``true``, ``[64, 64]``; a
+    quoted value stays a string)."""
     out: dict[str, Any] = {}
     for pair in pairs:
         key, sep, text = pair.partition("=")
         if not sep or not key.strip():
             raise ConfigError(f"--set {pair!r}: expected KEY=VALUE")
         try:
-            out[key.strip()] = _numbers(yaml.safe_load(text))
+            out[key.strip()] = parse_yaml(text)
         except yaml.YAMLError as error:
-            raise ConfigError(f"--set {pair!r}: value is not valid YAML: {error}") from None
+            raise ConfigError(f"--set {pair!r}: value is not valid YAML: "
+                              f"{' '.join(str(error).split())}") from None
     return out
-
-
-def _numbers(value: Any) -> Any:
-    """YAML 1.1 reads ``5e-4`` as a string; read such strings as the floats they spell."""
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            return value
-    if isinstance(value, dict):
-        return {key: _numbers(item) for key, item in value.items()}
-    if isinstance(value, list):
-        return [_numbers(item) for item in value]
-    return value
 
 
 def _set_dotted(target: dict[str, Any], dotted: str, value: Any) -> None:
@@ -347,18 +290,31 @@ def resolve_run(
 
     The profile replaces the experiment's training budget and evaluation rounds, nothing
     else. ``overrides`` (from ``--set``) name a run key (``RUN_KEYS``) or a hyperparameter,
-    bare or as ``hyperparams.NAME`` (nested: ``hyperparams.policy_kwargs.net_arch``).
+    bare or as ``hyperparams.NAME`` (nested: ``hyperparams.policy_kwargs.net_arch``), or a
+    game rule (``scenario.weapon_zone.active``, ``aircraft.nz_max``; see
+    :mod:`benchmark.game`). ``scenario`` is a name or a path; the config's ``scenario`` is
+    the run's label (the name, plus a digest of the rules that differ from the shipped
+    scenario of that name) and ``game`` holds every rule the run is trained under.
     """
     import algos
+    from benchmark.game import GameError, resolve_game, split_overrides
 
     if algo not in hyperparams.algorithms:
         raise ConfigError(f"algorithm {algo!r} has no entry in hyperparams.yaml; allowed: "
                           f"{', '.join(hyperparams.algorithms)}")
+    scenario_keys, aircraft_keys, overrides = split_overrides(overrides or {})
+    try:
+        game = resolve_game(scenario, {
+            **{f"scenario.{key}": value for key, value in scenario_keys.items()},
+            **{f"aircraft.{key}": value for key, value in aircraft_keys.items()}})
+    except GameError as error:
+        raise ConfigError(str(error)) from None
     entry = hyperparams.algorithms[algo]
     config: dict[str, Any] = {
         "experiment": experiment.name,
         "algo": algo,
-        "scenario": scenario,
+        "scenario": game.label(),
+        "game": game.as_config(),
         "seed": int(seed),
         "profile": profile_name,
         "env_id": entry.env_id,
@@ -373,7 +329,7 @@ def resolve_run(
             "seed": experiment.evaluation.seed,
         },
     }
-    for key, value in (overrides or {}).items():
+    for key, value in overrides.items():
         if key in RUN_KEYS:
             _set_dotted(config, key, value)
         else:
@@ -383,8 +339,12 @@ def resolve_run(
     cls = algos.ALGOS[algo].algorithm_class(bool(config["minimax"]))
     try:
         algos.check_hyperparameters(algo, cls, build_arguments(config))
+        algos.check_hyperparameter_types(cls, build_arguments(config))
+    except algos.HyperparameterTypeError as error:
+        raise ConfigError(f"--set {error} (hyperparameter of {algo})") from None
     except ValueError as error:
-        raise ConfigError(f"--set: {error}; or one of the run keys {', '.join(RUN_KEYS)}") from None
+        raise ConfigError(f"--set: {error}; or one of the run keys {', '.join(RUN_KEYS)}, "
+                          f"or a game rule (scenario.KEY, aircraft.KEY)") from None
     return config
 
 

@@ -1,7 +1,7 @@
 """``bench evaluate``: deterministic rounds of trained checkpoints against the experts.
 
-Every checkpoint plays ``rounds`` rounds (epsilon = 0, SPEC §9) against each opponent. All
-rounds against one opponent are stepped together in the native vector env, round ``i``
+Every checkpoint plays ``rounds`` rounds (epsilon = 0, docs/reading.md §9) against each
+opponent. All rounds against one opponent are stepped together in the native vector env, round ``i``
 seeded ``seed + i``: the seed a single ``TZSG3D-v0`` env gets from ``reset(seed=seed + i)``,
 so every checkpoint of every run meets the same rounds (common random numbers) and any
 round can be replayed alone. Each round counts once, at its first end; what the vector env
@@ -187,19 +187,40 @@ def _load(run: RunPaths, checkpoint: Path) -> Any:
     return model
 
 
+def other_game(config: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any] | None:
+    """The stored ``game`` of a run config with ``--set`` game-rule overrides applied, or
+    None when there are none; a bad key or value raises ValueError naming it."""
+    if not overrides:
+        return None
+    from benchmark.configs import parse_overrides
+    from benchmark.game import game_from_config, resolve_game, with_overrides
+
+    parsed = parse_overrides(overrides)
+    base = (game_from_config(config["game"]) if "game" in config
+            else resolve_game(config["scenario"]))
+    return with_overrides(base, parsed).as_config()
+
+
 def evaluate_checkpoint(
     run: RunPaths, checkpoint: Path | str, opponents: Sequence[str] | str | None = None,
-    rounds: int | None = None, seed: int | None = None,
+    rounds: int | None = None, seed: int | None = None, game: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The evaluation record of one checkpoint (not written; see :func:`evaluate_run`)."""
+    """The evaluation record of one checkpoint (not written; see :func:`evaluate_run`).
+
+    ``game`` (a run config's ``game`` section) plays it under other rules than the run's
+    own; the record then names that game's label under ``scenario``."""
     config = run.load_config()
+    if game is not None:
+        from benchmark.game import game_from_config
+
+        config = {**config, "game": game, "scenario": game_from_config(game).label()}
     chosen, n, s = evaluation_settings(config, opponents, rounds, seed)
     path = Path(checkpoint)
     timesteps = checkpoint_timesteps(path)
     meta = run.checkpoint_meta(timesteps)
     episodes = int(read_json(meta)["episodes"]) if meta.exists() else None
     model = _load(run, path)
-    return {
+    record = {
         "checkpoint": step_name(timesteps),
         "timesteps": timesteps,
         "episodes": episodes,
@@ -207,6 +228,7 @@ def evaluate_checkpoint(
         "seed": s,
         "opponents": evaluate_model(model, config, chosen, n, s),
     }
+    return record if game is None else {**record, "scenario": config["scenario"]}
 
 
 def evaluate_run(
@@ -297,6 +319,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="round i is seeded seed + i (default: the run's evaluation seed)")
     parser.add_argument("--json", default=None,
                         help="also write the results as JSON to this path ('-' for stdout)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="play under another game rule (scenario.weapon_zone.active="
+                             "literal, aircraft.nz_max=7, ...); repeatable. The results are "
+                             "printed (and written with --json), never stored in the run's "
+                             "eval/, which holds its own game's")
 
 
 def _error(message: str) -> int:
@@ -340,22 +368,32 @@ def run(args: argparse.Namespace) -> int:
                                                       args.seed)
     except ValueError as error:
         return _error(f"--opponents: {error}" if "opponent" in str(error) else str(error))
-    if checkpoint is not None:
+    try:
+        game = other_game(config, args.overrides)
+    except ValueError as error:
+        return _error(str(error))
+    if not paths.checkpoints() and checkpoint is None:
+        return _error(f"{paths.root}: no checkpoints/step_K.zip to evaluate")
+    if game is not None:  # another game's results never go into the run's eval/
+        chosen = [checkpoint] if checkpoint is not None else [p for _, p in paths.checkpoints()]
+        records = [evaluate_checkpoint(paths, path, opponents, rounds, seed, game=game)
+                   for path in chosen]
+    elif checkpoint is not None:
         record = evaluate_checkpoint(paths, checkpoint, opponents, rounds, seed)
         write_json_atomic(paths.evaluation(record["timesteps"]), record)
         records = [record]
     else:
-        if not paths.checkpoints():
-            return _error(f"{paths.root}: no checkpoints/step_K.zip to evaluate")
         records = _evaluate_with_progress(paths, opponents, rounds, seed)
-    title = (f"{config.get('algo')} {config.get('scenario')} seed {config.get('seed')}: "
+    played_in = records[0].get("scenario", config.get("scenario")) if records else ""
+    title = (f"{config.get('algo')} {config.get('scenario')} seed {config.get('seed')}"
+             f"{f' in {played_in}' if game is not None else ''}: "
              f"{rounds} rounds per opponent, seed {seed}")
     if args.json == "-":
         print(json.dumps(records, indent=2))
     else:
         render_results(records, title)
         if args.json:
-            from benchmark.report_file import write_atomic
+            from envs.files import write_atomic
 
             write_atomic(args.json, json.dumps(records, indent=2) + "\n")
     return 0

@@ -19,9 +19,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from benchmark import stats  # noqa: E402
-from benchmark.report_file import write_file_atomic  # noqa: E402
 from benchmark.results import ALGOS, OPPONENTS, Results, display_name  # noqa: E402
 from benchmark.tables import fig10_series, fig11_scenario, fig11_series  # noqa: E402
+from envs.files import write_file_atomic  # noqa: E402
 
 DPI: int = 120
 ALGO_COLOURS: dict[str, str] = dict(zip(ALGOS, ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd",

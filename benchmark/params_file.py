@@ -20,11 +20,12 @@ from typing import Any
 import yaml
 from pydantic import Field, field_validator
 
-from benchmark.configs import ALGORITHM_ORDER, ConfigError, _Strict, read_yaml, validate_model
-from benchmark.report_file import write_file_atomic
+from benchmark.configs import ALGORITHM_ORDER, ConfigError, read_yaml, validate_model
+from envs.config_files import StrictModel
+from envs.files import write_file_atomic
 
 
-class ParamsFile(_Strict):
+class ParamsFile(StrictModel):
     algo: str
     params: dict[str, Any] = Field(min_length=1)
     source: dict[str, Any] = Field(default_factory=dict)

@@ -27,9 +27,9 @@ from stable_baselines3.common.utils import get_device
 from algos.buffers.her_sequence_buffer import HerSequenceReplayBuffer
 from algos.buffers.sequence_buffer import estimate_nbytes
 from algos.lstm_dqn import LSTMDQN
+from envs.layout import N_ACTIONS
+from envs.layout import OBS_SIZE as OBS_DIM
 
-OBS_DIM = 14
-N_ACTIONS = 7
 EPISODE_LENGTH = 300  # decisions in a full 300 s round
 
 
@@ -156,7 +156,8 @@ def _memory_rows() -> list[dict[str, Any]]:
         ),
     ):
         nbytes = estimate_nbytes(
-            1_000_000, obs_space, actions, sequence_length=100, n_opponent_actions=7, **kwargs
+            1_000_000, obs_space, actions, sequence_length=100,
+            n_opponent_actions=N_ACTIONS, **kwargs
         )
         rows.append(
             {
@@ -179,7 +180,7 @@ def _memory_rows() -> list[dict[str, Any]]:
         actions,
         buffer_class=HerSequenceReplayBuffer,
         sequence_length=100,
-        n_opponent_actions=7,
+        n_opponent_actions=N_ACTIONS,
     )
     rows.append(
         {

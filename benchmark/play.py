@@ -26,8 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.report_file import markdown_table, write_atomic
+from benchmark.report_file import markdown_table
 from envs.experts import EXPERT_NAMES, make_opponent
+from envs.files import write_atomic
+from envs.layout import BLUE, RED
 from envs.outcomes import (
     BLUE_WIN,
     DRAW,
@@ -38,7 +40,6 @@ from envs.outcomes import (
 )
 from envs.scenario import Scenario, ScenarioError, apply_overrides, load_scenario
 
-RED, BLUE = 0, 1
 SIDE_NAMES = ("red", "blue")
 POSTURES: tuple[str, ...] = ("fig9a", "fig9b", "fig9c")
 REPORT_OPPONENTS: tuple[str, ...] = ("straight", "random", "pursuit", "evade", "expert")
@@ -261,7 +262,7 @@ def build_report(rounds: int = 100, seed: int = 0, progress: bool = True) -> str
 
     lines += ["## Kill rates of expert match-ups under each weapon zone", "",
               "Kill rate = share of rounds that end with a side's health shot to 0 "
-              "(SPEC §5 asks for a calibrated zone when expert-vs-expert play under the "
+              "(docs/reading.md §5 asks for a calibrated zone when expert-vs-expert play under the "
               "literal zone kills in fewer than 20 % of rounds).", ""]
     rows = []
     expert_kills: dict[str, list[int]] = {}

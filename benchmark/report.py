@@ -22,7 +22,6 @@ import pandas as pd
 
 from benchmark import stats
 from benchmark.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
-from benchmark.report_file import write_atomic
 from benchmark.results import ALGOS, Results, display_name, load_results
 from benchmark.tables import (
     convergence_table,
@@ -32,6 +31,7 @@ from benchmark.tables import (
     win_rate_table,
     write_table,
 )
+from envs.files import write_atomic
 
 FIG11_FILES: dict[str, str] = {algo: f"fig11{letter}.png" for algo, letter in zip(
     ALGOS, "abcde", strict=True)}

@@ -26,6 +26,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from benchmark.messages import print_error
 from benchmark.runs import RunPaths, read_json, write_json_atomic
 
 # Rough cost per decision relative to DQN, used only to start the longest runs first.
@@ -88,11 +89,11 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
             for seed in seeds:
                 wanted.setdefault((source.name, algo, scenario, int(seed)), source)
     planned = []
-    for (name, algo, scenario, seed), experiment in wanted.items():
+    for (_, algo, scenario, seed), experiment in wanted.items():
         tuned = dict((params or {}).get(algo, {}))
         config = resolve_run(experiment, algo, scenario, seed, profile_name, profile,
                              hyperparams, {**tuned, **(overrides or {})})
-        paths = RunPaths.of(runs_root, name, algo, scenario, seed)
+        paths = RunPaths.of_config(runs_root, config)
         check_stored_config(config, paths)
         planned.append(PlannedRun(config, paths))
     planned.sort(key=lambda r: (-_COST_ORDER.get(r.config["algo"], 1.0), r.label))
@@ -250,12 +251,12 @@ def run(args: argparse.Namespace) -> int:
     console = Console(highlight=False)
     args.command_line = shlex.join(["bench", *sys.argv[1:]])
     if args.jobs < 1:
-        console.print(f"[red]error:[/red] --jobs must be at least 1, got {args.jobs}")
+        print_error(console, f"--jobs must be at least 1, got {args.jobs}")
         return 2
     try:
         check_ray_arguments(args.executor, args.address)
     except ExecutorError as error:
-        console.print(f"[red]error:[/red] {error}")
+        print_error(console, error)
         return 2
     try:
         seeds = list(args.seeds) if args.seeds else list(load_profile(args.profile).seeds)
@@ -263,7 +264,7 @@ def run(args: argparse.Namespace) -> int:
                             parse_overrides(args.overrides),
                             overrides_by_algorithm(args.params))
     except ConfigError as error:
-        console.print(f"[red]error:[/red] {error}")
+        print_error(console, error)
         return 2
     started = datetime.now(UTC).isoformat(timespec="seconds")
     clock = time.perf_counter()
@@ -273,7 +274,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         results, failed = execute_planned(todo, args.jobs, console, args.executor, args.address)
     except ExecutorError as error:  # the cluster at --address cannot be reached
-        console.print(f"[red]error:[/red] {error}")
+        print_error(console, error)
         return 2
     wall = time.perf_counter() - clock
     write_manifest(args.runs, args, seeds, started, wall, results, failed)

@@ -1,8 +1,11 @@
 """Where a training run keeps its files, and how to read them back.
 
-A run lives in ``<runs_root>/<experiment>/<algo>/<scenario>/seed_<N>/``::
+A run lives in ``<runs_root>/<experiment>/<algo>/<scenario>/seed_<N>/``, where
+``<scenario>`` is the run's label: the scenario's name, plus a short digest of the game
+rules that differ from the shipped scenario of that name (``benchmark.game``)::
 
-    config.json              the resolved run config (what `bench train` was asked to do)
+    config.json              the resolved run config (what `bench train` was asked to do,
+                             every game rule included, under "game")
     checkpoints/step_K.zip   SB3 model every `checkpoint_every` steps (K zero-padded, 7 digits)
     checkpoints/step_K.json  {"timesteps": K, "episodes": E} when that checkpoint was taken
     episodes.csv             one row per finished training episode (``EPISODE_COLUMNS``)
@@ -24,8 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from benchmark.report_file import write_atomic
-from envs.info import REWARD_TERMS
+from envs.files import write_atomic
+from envs.layout import REWARD_TERMS
 
 EPISODE_COLUMNS: tuple[str, ...] = (
     "episode",
@@ -69,6 +72,13 @@ class RunPaths:
     def of(cls, runs_root: Path | str, experiment: str, algo: str, scenario: str,
            seed: int) -> RunPaths:
         return cls(Path(runs_root) / experiment / algo / scenario / f"seed_{int(seed)}")
+
+    @classmethod
+    def of_config(cls, runs_root: Path | str, config: dict[str, Any]) -> RunPaths:
+        """The directory of a resolved run config: its ``scenario`` is the run's label
+        (the scenario's name, plus a digest where a game rule differs; ``benchmark.game``)."""
+        return cls.of(runs_root, config["experiment"], config["algo"], config["scenario"],
+                      config["seed"])
 
     @property
     def config(self) -> Path:
@@ -147,13 +157,24 @@ def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str =
     return cls.load(str(checkpoint), device=device)
 
 
+def game_arguments(config: dict[str, Any]) -> dict[str, Any]:
+    """``scenario`` and ``aircraft`` env arguments of the game the run was trained in (its
+    stored rules; a config stored before they were is read by its scenario name)."""
+    if "game" not in config:
+        return {"scenario": config["scenario"]}
+    from benchmark.game import game_from_config
+
+    game = game_from_config(config["game"])
+    return {"scenario": game.scenario, "aircraft": game.aircraft}
+
+
 def make_env(config: dict[str, Any], opponent: str | None = None, **kwargs: Any) -> Any:
     """One gymnasium env as the run trained on (``opponent`` replaces the training one)."""
     import gymnasium as gym
 
     import envs  # noqa: F401  (registers the ids)
 
-    return gym.make(config["env_id"], scenario=config["scenario"],
+    return gym.make(config["env_id"], **game_arguments(config),
                     opponent=opponent or config["opponent"], **kwargs)
 
 
@@ -162,7 +183,7 @@ def make_vector_env(config: dict[str, Any], num_envs: int, opponent: str | None 
     from envs.vector_env import DogfightGoalVectorEnv, DogfightVectorEnv
 
     cls = DogfightGoalVectorEnv if config["env_id"] == "TZSG3D-Goal-v0" else DogfightVectorEnv
-    return cls(num_envs=num_envs, scenario=config["scenario"],
+    return cls(num_envs=num_envs, **game_arguments(config),
                opponent=opponent or config["opponent"])
 
 

@@ -20,15 +20,14 @@ from benchmark.configs import (
     ALGORITHM_ORDER,
     RUN_KEYS,
     ConfigError,
-    _Strict,
     load_hyperparams,
     read_yaml,
     validate_model,
 )
-from envs.scenario import config_dir
+from envs.config_files import StrictModel, config_dir
 
 
-class FloatDimension(_Strict):
+class FloatDimension(StrictModel):
     type: Literal["float"]
     low: float
     high: float
@@ -43,7 +42,7 @@ class FloatDimension(_Strict):
         return self
 
 
-class IntDimension(_Strict):
+class IntDimension(StrictModel):
     type: Literal["int"]
     low: int
     high: int
@@ -58,7 +57,7 @@ class IntDimension(_Strict):
         return self
 
 
-class CategoricalDimension(_Strict):
+class CategoricalDimension(StrictModel):
     type: Literal["categorical"]
     choices: list[Any] = Field(min_length=1)
 
@@ -104,7 +103,8 @@ def load_search_space(algo: str, path: Path | str | None = None) -> SearchSpace:
     entry = load_hyperparams().algorithms[algo]
     cls = algos.ALGOS[algo].algorithm_class(entry.minimax)
     names = {key.removeprefix("hyperparams.").split(".")[0]: key
-             for key in space if key not in RUN_KEYS}
+             for key in space
+             if key not in RUN_KEYS and not key.startswith(("scenario.", "aircraft."))}
     try:
         algos.check_hyperparameters(algo, cls, dict.fromkeys(names))
     except ValueError as error:

@@ -15,8 +15,9 @@ import numpy as np
 import pandas as pd
 
 from benchmark import stats
-from benchmark.report_file import markdown_table, write_atomic
+from benchmark.report_file import markdown_table
 from benchmark.results import ALGOS, OPPONENTS, Results, display_name
+from envs.files import write_atomic
 
 
 @functools.cache

@@ -24,13 +24,14 @@ import numpy as np
 import pandas as pd
 from stable_baselines3.common.callbacks import BaseCallback
 
-from benchmark.report_file import write_file_atomic
+from benchmark.messages import print_error
 from benchmark.runs import (
     EPISODE_COLUMNS,
     RunPaths,
     read_json,
     write_json_atomic,
 )
+from envs.files import write_file_atomic
 from envs.info import REWARD_TERMS
 
 if TYPE_CHECKING:
@@ -259,8 +260,19 @@ def training_experiment(name: str | None, scenario: str) -> Experiment:
 
 
 def differing_keys(first: dict[str, Any], second: dict[str, Any]) -> list[str]:
-    """The top-level keys whose values differ between two run configs (or exist in one)."""
-    return sorted(k for k in set(first) | set(second) if first.get(k) != second.get(k))
+    """The keys whose values differ between two run configs (or exist in one): top-level
+    keys, and within ``game`` the dotted game rules (``game.scenario.weapon_zone.active``);
+    fields of the game that decide no number (names, notes) are not compared."""
+    from benchmark.game import game_rules, rule_differences
+
+    keys = sorted(k for k in set(first) | set(second)
+                  if k != "game" and first.get(k) != second.get(k))
+    if "game" in first and "game" in second:
+        keys += [f"game.{key}" for key in rule_differences(game_rules(first["game"]),
+                                                           game_rules(second["game"]))]
+    elif "game" in first or "game" in second:
+        keys.append("game (one of the configs was stored without its game rules)")
+    return keys
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -308,7 +320,7 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
         overrides = {**tuned.params, **overrides}
     config = resolve_run(experiment, args.algo, args.scenario, args.seed, args.profile,
                          load_profile(args.profile), load_hyperparams(), overrides)
-    return config, RunPaths.of(args.runs, experiment.name, args.algo, args.scenario, args.seed)
+    return config, RunPaths.of_config(args.runs, config)
 
 
 def check_stored_config(config: dict[str, Any], paths: RunPaths) -> None:
@@ -317,7 +329,7 @@ def check_stored_config(config: dict[str, Any], paths: RunPaths) -> None:
 
     if paths.train_done.is_file() and paths.config.is_file():
         stored = read_json(paths.config)
-        if stored != config:
+        if differing_keys(stored, config):
             raise ConfigError(
                 f"{paths.config}: this finished run was trained with a different config "
                 f"(differs in: {', '.join(differing_keys(stored, config))}); use another "
@@ -336,7 +348,7 @@ def run(args: argparse.Namespace) -> int:
         config, paths = resolve_from_args(args)
         check_stored_config(config, paths)
     except ConfigError as error:
-        console.print(f"[red]error:[/red] {error}", markup=True, highlight=False)
+        print_error(console, error)
         return 2
     th.set_num_threads(1)
     with RichProgress(console=console, transient=True) as bar:

@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.report_file import write_file_atomic
 from benchmark.runs import RunPaths, is_recurrent, load_model, make_env
-from envs.dynamics import H, X, Y
+from envs.files import write_file_atomic
+from envs.layout import H, X, Y
 from envs.tacview import RoundRecord
 
 FIG12_EXPERIMENT = "fig12"

@@ -42,8 +42,9 @@ import pandas as pd
 from optuna.trial import TrialState
 
 from benchmark.configs import ConfigError, Experiment, Profile
-from benchmark.report_file import exclusive_lock
+from benchmark.messages import print_error
 from benchmark.runs import RunPaths, write_json_atomic
+from envs.files import exclusive_lock
 
 OBJECTIVES: tuple[str, ...] = ("win_rate", "normalised_return")
 PRUNERS: tuple[str, ...] = ("median", "none")
@@ -265,8 +266,7 @@ def trial_objective(tuning: Tuning) -> Callable[[optuna.Trial], float]:
                 config = resolve_run(tuning.experiment, tuning.algo, tuning.scenario, seed,
                                      tuning.profile_name, tuning.profile, hyperparams,
                                      overrides)
-                paths = RunPaths.of(root, tuning.experiment.name, tuning.algo,
-                                    tuning.scenario, seed)
+                paths = RunPaths.of_config(root, config)
                 scores[str(seed)] = train_seed(trial, tuning, config, paths,
                                                index * checkpoints_per_seed(config))
                 trial.set_user_attr("seed_scores", scores)
@@ -415,7 +415,7 @@ def run(args: argparse.Namespace) -> int:
         tuning = resolve_tuning(args, study_name)
         storage = open_storage(storage_url)
     except (ConfigError, KeyError) as error:
-        console.print(f"[red]error:[/red] {error}")
+        print_error(console, error)
         return 2
     import torch as th
 
@@ -431,7 +431,7 @@ def run(args: argparse.Namespace) -> int:
                            make_sampler(args.sampler, args.sampler_seed),
                            make_pruner(args.pruner, warmup_steps(first)))
     except ConfigError as error:
-        console.print(f"[red]error:[/red] {error}")
+        print_error(console, error)
         return 2
     console.print(f"study {study_name!r} on {redacted(storage_url)}: {len(study.trials)} "
                   f"trial(s) stored, up to {args.trials}; {tuning.algo} {tuning.scenario}, "

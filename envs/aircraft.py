@@ -1,4 +1,4 @@
-"""Aircraft performance limits (SPEC §2), loaded from ``paper_configs/aircraft/*.yaml``.
+"""Aircraft performance limits (docs/reading.md §2), loaded from ``paper_configs/aircraft/*.yaml``.
 
 The limits bound the control channels the manoeuvres saturate (n_x, n_z, roll rate), the
 speed the point-mass model may reach (it has no drag term) and the hard deck. Numba kernels
@@ -13,10 +13,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, model_validator
 
-AIRCRAFT_CONFIG_DIR = Path(__file__).resolve().parents[1] / "paper_configs" / "aircraft"
+from envs.config_files import (
+    ConfigFileError,
+    StrictModel,
+    available,
+    read_yaml,
+    resolve_config,
+    validate,
+)
 
 # Layout of AircraftLimits.as_array().
 LIM_NX_MIN = 0
@@ -31,14 +37,12 @@ LIM_BANK_HOLD = 8  # 1.0: the trimmed roll channel holds the bank angle; 0.0: ze
 N_LIMITS = 9
 
 
-class AircraftConfigError(ValueError):
+class AircraftConfigError(ConfigFileError):
     """An aircraft config that cannot be used; the message names the file and the field."""
 
 
-class AircraftLimits(BaseModel):
+class AircraftLimits(StrictModel):
     """Limits of one aircraft type; both sides of the game fly the same one."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     name: str = Field(description="config name, for reports")
     nx_min: float = Field(ge=-5.0, le=0.0, description="minimum axial load factor")
@@ -51,7 +55,8 @@ class AircraftLimits(BaseModel):
     hard_deck_m: float = Field(ge=0.0, description="altitude below which a side loses, m")
     bank_hold: bool = Field(
         default=True,
-        description="trimmed roll channel holds the bank (SPEC mu' = p) instead of p = 0",
+        description="trimmed roll channel holds the bank (mu' = p, docs/reading.md §2) "
+                    "instead of p = 0",
     )
     sources: dict[str, str] = Field(
         default_factory=dict, description="field name -> where its value comes from"
@@ -103,55 +108,17 @@ _VALUE_FIELDS = (
 
 
 def available_aircraft() -> list[str]:
-    """Names of the aircraft configs shipped in ``paper_configs/aircraft``."""
-    return sorted(p.stem for p in AIRCRAFT_CONFIG_DIR.glob("*.yaml"))
-
-
-def _resolve(name_or_path: str | Path) -> Path:
-    """A config name (``"default"``) or a path to a YAML file -> the file's path."""
-    text = str(name_or_path)
-    if isinstance(name_or_path, Path) or text.endswith((".yaml", ".yml")) or "/" in text:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise AircraftConfigError(f"aircraft config file not found: {path}")
-        return path
-    path = AIRCRAFT_CONFIG_DIR / f"{text}.yaml"
-    if not path.is_file():
-        raise AircraftConfigError(
-            f"no aircraft config named {text!r}; available: {', '.join(available_aircraft())}"
-        )
-    return path
-
-
-def _describe(error: dict[str, Any]) -> str:
-    """One pydantic error as 'field <name>: <problem>' with the allowed values."""
-    field = ".".join(str(part) for part in error["loc"])
-    if not field:  # a cross-field check: its message names the fields
-        return str(error["msg"]).removeprefix("Value error, ")
-    if error["type"] == "extra_forbidden":
-        allowed = ", ".join(["name", *_VALUE_FIELDS, "sources"])
-        return f"unknown field {field!r}; allowed fields: {allowed}"
-    if error["type"] == "missing":
-        return f"field {field!r} is missing"
-    return f"field {field!r}: {error['msg']} (got {error.get('input')!r})"
+    """Names of the aircraft configs in ``<config dir>/aircraft``."""
+    return available("aircraft")
 
 
 def limits_from_dict(data: Any, source: str = "<dict>") -> AircraftLimits:
     """Validate a mapping as :class:`AircraftLimits`; errors name ``source`` and the field."""
-    if not isinstance(data, dict):
-        raise AircraftConfigError(f"{source}: expected a mapping of fields, got {type(data)}")
-    try:
-        return AircraftLimits.model_validate(data)
-    except ValidationError as exc:
-        problems = "; ".join(_describe(e) for e in exc.errors())
-        raise AircraftConfigError(f"{source}: {problems}") from None
+    return validate(AircraftLimits, data, source, AircraftConfigError)
 
 
 def load_aircraft(name_or_path: str | Path = "default") -> AircraftLimits:
-    """Load the limits named ``name_or_path`` (a name in ``paper_configs/aircraft`` or a path)."""
-    path = _resolve(name_or_path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise AircraftConfigError(f"{path}: not valid YAML: {exc}") from None
-    return limits_from_dict(data, source=str(path))
+    """Load the limits named ``name_or_path`` (a name in ``<config dir>/aircraft``, which
+    ``$TZSG3D_CONFIG_DIR`` moves with the scenarios, or a path)."""
+    path = resolve_config("aircraft", name_or_path, "aircraft config", AircraftConfigError)
+    return limits_from_dict(read_yaml(path, AircraftConfigError), source=str(path))

@@ -24,16 +24,17 @@ from typing import Any
 import numpy as np
 
 from envs import core_kernels as ck
+from envs import layout
 from envs.aircraft import AircraftLimits, load_aircraft
-from envs.observation import OBS_SIZE, observation_scales
+from envs.layout import BLUE, N_ACTIONS, OBS_SIZE, RED, REWARD_TERMS, STATE_SIZE
+from envs.observation import observation_scales
 from envs.outcomes import END_REASONS, OUTCOME_NAMES
-from envs.reward import REWARD_TERMS
 from envs.rng import seed_states
 from envs.scenario import Scenario, aircraft_source, load_scenario
 from envs.sensors import latency_steps
 
 BACKENDS: tuple[str, ...] = ("numba", "python")
-RED, BLUE = 0, 1
+_ACTION_RANGE = f"0..{N_ACTIONS - 1}"
 
 
 @dataclass(slots=True)
@@ -49,7 +50,7 @@ class StepResult:
     before the decision report reward 0, no hits, both flags False and their final outcome.
 
     The arrays are views of three blocks the kernel fills (``floats``, ``ints``, ``flags``,
-    layouts ``F_*``, ``I_*``, ``B_*`` of :mod:`envs.core_kernels`), made on access: a step
+    layouts ``F_*``, ``I_*``, ``B_*`` of :mod:`envs.layout`), made on access: a step
     then costs no more than the views its caller reads.
     """
 
@@ -59,44 +60,44 @@ class StepResult:
 
     @property
     def reward(self) -> np.ndarray:
-        return self.floats[ck.F_REWARD]
+        return self.floats[layout.F_REWARD]
 
     @property
     def terms(self) -> dict[str, np.ndarray]:
-        rows = self.floats[ck.F_TERMS : ck.F_TERMS + len(REWARD_TERMS)]
+        rows = self.floats[layout.F_TERMS : layout.F_TERMS + layout.N_REWARD_TERMS]
         return dict(zip(REWARD_TERMS, rows, strict=True))
 
     @property
     def hits(self) -> np.ndarray:
-        return self.ints[ck.I_HITS : ck.I_HITS + 2].T
+        return self.ints[layout.I_HITS : layout.I_HITS + 2].T
 
     @property
     def outcome(self) -> np.ndarray:
-        return self.ints[ck.I_OUTCOME]
+        return self.ints[layout.I_OUTCOME]
 
     @property
     def end_reason(self) -> np.ndarray:
-        return self.ints[ck.I_REASON]
+        return self.ints[layout.I_REASON]
 
     @property
     def terminated(self) -> np.ndarray:
-        return self.flags[ck.B_TERMINATED]
+        return self.flags[layout.B_TERMINATED]
 
     @property
     def truncated(self) -> np.ndarray:
-        return self.flags[ck.B_TRUNCATED]
+        return self.flags[layout.B_TRUNCATED]
 
     @property
     def range_m(self) -> np.ndarray:
-        return self.floats[ck.F_RANGE]
+        return self.floats[layout.F_RANGE]
 
     @property
     def ata_deg(self) -> np.ndarray:
-        return self.floats[ck.F_ATA : ck.F_ATA + 2].T
+        return self.floats[layout.F_ATA : layout.F_ATA + 2].T
 
     @property
     def aa_deg(self) -> np.ndarray:
-        return self.floats[ck.F_AA : ck.F_AA + 2].T
+        return self.floats[layout.F_AA : layout.F_AA + 2].T
 
 
 class DogfightCore:
@@ -157,19 +158,19 @@ class DogfightCore:
         self._seed_source = np.random.default_rng(seed)
 
         slots = latency_steps(scenario.sensors, self.physics_dt_s) + 1
-        self._state = np.zeros((n, 2, 7))
-        self._sensed = np.zeros((n, 2, 7))
-        self._clock = np.zeros((n, ck.K_SIZE))
-        self._counters = np.zeros((n, ck.C_SIZE), dtype=np.int64)
+        self._state = np.zeros((n, 2, STATE_SIZE))
+        self._sensed = np.zeros((n, 2, STATE_SIZE))
+        self._clock = np.zeros((n, layout.K_SIZE))
+        self._counters = np.zeros((n, layout.C_SIZE), dtype=np.int64)
         self._done = np.zeros(n, dtype=np.bool_)
         self._rng = np.zeros(n, dtype=np.uint64)  # seeded by reset()
-        self._history = np.zeros((n, slots, 2, 7))
+        self._history = np.zeros((n, slots, 2, STATE_SIZE))
         self._all = np.ones(n, dtype=np.bool_)
 
-        self._health = self._counters[:, ck.C_HEALTH : ck.C_HEALTH + 2]
-        self._time = self._clock[:, ck.K_TIME]
-        self._outcome = self._counters[:, ck.C_OUTCOME]
-        self._end_reason = self._counters[:, ck.C_REASON]
+        self._health = self._counters[:, layout.C_HEALTH : layout.C_HEALTH + 2]
+        self._time = self._clock[:, layout.K_TIME]
+        self._outcome = self._counters[:, layout.C_OUTCOME]
+        self._end_reason = self._counters[:, layout.C_REASON]
         self._sensed_views = (self._sensed[:, RED], self._sensed[:, BLUE])
         self.reset()
 
@@ -207,7 +208,7 @@ class DogfightCore:
     @property
     def last_hit_time_s(self) -> np.ndarray:
         """``(N, 2)`` game time of each side's latest hit, -1 before its first."""
-        return self._clock[:, ck.K_LAST_HIT : ck.K_LAST_HIT + 2]
+        return self._clock[:, layout.K_LAST_HIT : layout.K_LAST_HIT + 2]
 
     def sensed(self, side: int) -> np.ndarray:
         """``(N, 7)`` view of ``side``'s latest sensor frame of its opponent (do not write)."""
@@ -273,9 +274,9 @@ class DogfightCore:
         red = self._actions(red_action, "red_action")
         blue = self._actions(blue_action, "blue_action")
         n = self.n_rounds
-        out_f = np.empty((ck.F_SIZE, n))
-        out_i = np.empty((ck.I_SIZE, n), dtype=np.int64)
-        out_b = np.empty((ck.B_SIZE, n), dtype=np.bool_)
+        out_f = np.empty((layout.F_SIZE, n))
+        out_i = np.empty((layout.I_SIZE, n), dtype=np.int64)
+        out_b = np.empty((layout.B_SIZE, n), dtype=np.bool_)
         try:
             self._call(
                 self._kernels.decision_step,
@@ -295,7 +296,7 @@ class DogfightCore:
             )
         except ValueError as error:
             raise ValueError(
-                f"actions must be manoeuvres 0..6: red_action={red.tolist()}, "
+                f"actions must be manoeuvres {_ACTION_RANGE}: red_action={red.tolist()}, "
                 f"blue_action={blue.tolist()} ({error})"
             ) from None
         return StepResult(out_f, out_i, out_b)
@@ -331,7 +332,9 @@ class DogfightCore:
         array = np.asarray(actions)
         if array.dtype != np.int64:
             if array.dtype.kind not in "iu":
-                raise ValueError(f"{name} must hold integers 0..6, got dtype {array.dtype}")
+                raise ValueError(
+                    f"{name} must hold integers {_ACTION_RANGE}, got dtype {array.dtype}"
+                )
             array = array.astype(np.int64)
         if array.shape != (self.n_rounds,):
             array = array.reshape(-1)

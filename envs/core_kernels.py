@@ -33,9 +33,10 @@ keeps the opponent's velocity frame (:func:`take_frame`) and its angles are read
 after the loop. The weapon test uses the frames' velocity directions. Counters, health and
 sensor countdowns live in locals during the decision.
 
-Array layouts (round axis first): ``state``/``sensed`` (N, 2, 7); ``clock`` (N, K_SIZE);
-``counters`` (N, C_SIZE) int64; ``done`` (N,) bool; ``rng`` (N,) uint64; ``history``
-(N, slots, 2, 7). Outputs: ``out_f`` (F_SIZE, N), ``out_i`` (I_SIZE, N), ``out_b`` (2, N).
+Array layouts (round axis first; sizes and rows are :mod:`envs.layout`'s): ``state`` and
+``sensed`` (N, 2, STATE_SIZE); ``clock`` (N, K_SIZE); ``counters`` (N, C_SIZE) int64; ``done``
+(N,) bool; ``rng`` (N,) uint64; ``history`` (N, slots, 2, STATE_SIZE). Outputs: ``out_f``
+(F_SIZE, N), ``out_i`` (I_SIZE, N), ``out_b`` (B_SIZE, N).
 All parameters travel in one float64 vector (:func:`pack_params`, layout ``GP_*`` then the
 aircraft limits, reward and sensor blocks at ``OFF_*``).
 
@@ -59,6 +60,7 @@ from envs import (
     dynamics,
     dynamics_reference,
     geometry,
+    layout,
     maneuvers,
     observation,
     outcomes,
@@ -67,21 +69,45 @@ from envs import (
     sensors,
 )
 from envs.aircraft import LIM_HARD_DECK, LIM_V_MAX, LIM_V_MIN, N_LIMITS, AircraftLimits
-from envs.dynamics import (
-    FRAME_SIZE,
+from envs.dynamics import FRAME_SIZE, G, angles_from_frame, frame_from_angles
+from envs.geometry import range_m, relative_geometry
+from envs.kernel_cache import refresh_stale_caches
+from envs.layout import (  # the block sizes are also read as envs.core_kernels.*_SIZE
+    B_SIZE,  # noqa: F401
+    B_TERMINATED,
+    B_TRUNCATED,
+    C_COOLDOWN,
+    C_DWELL,
+    C_HEALTH,
+    C_OUTCOME,
+    C_REASON,
+    C_SIZE,
+    C_STEP,
+    F_AA,
+    F_ATA,
+    F_RANGE,
+    F_REWARD,
+    F_SIZE,  # noqa: F401
+    F_TERMS,
     GAMMA,
+    I_HITS,
+    I_OUTCOME,
+    I_REASON,
+    I_SIZE,  # noqa: F401
+    K_LAST_HIT,
+    K_NEXT_FRAME,
+    K_SIZE,  # noqa: F401
+    K_TIME,
     MU,
+    N_ACTIONS,
+    N_REWARD_TERMS,
     PSI,
-    G,
+    STATE_SIZE,
     H,
     V,
     X,
     Y,
-    angles_from_frame,
-    frame_from_angles,
 )
-from envs.geometry import range_m, relative_geometry
-from envs.kernel_cache import refresh_stale_caches
 from envs.maneuvers import frame_law_step, maneuver_setpoints
 from envs.observation import observe_batch
 from envs.outcomes import (
@@ -132,44 +158,15 @@ GP_RAND_ALTITUDE = 12
 GP_RAND_HEADING = 13
 GP_RAND_SPEED = 14
 GP_HEALTH = 15  # red, blue
-GP_INITIAL = 17  # 14 values: red state, blue state
-N_GAME_PARAMS = 31
+GP_INITIAL = 17  # red state, blue state
+N_GAME_PARAMS = GP_INITIAL + 2 * STATE_SIZE
 OFF_LIMITS = N_GAME_PARAMS
 OFF_REWARD = OFF_LIMITS + N_LIMITS
 OFF_SENSOR = OFF_REWARD + N_REWARD_PARAMS
 N_PARAMS = OFF_SENSOR + N_SENSOR_PARAMS
 
-# Per-round clock (float64).
-K_TIME = 0
-K_NEXT_FRAME = 1  # red, blue: time left to the next sensor frame
-K_LAST_HIT = 3  # red, blue: game time of the side's latest hit (-1 before any)
-K_SIZE = 5
-
-# Per-round counters (int64).
-C_HEALTH = 0  # red, blue
-C_DWELL = 2  # red, blue: consecutive physics steps with the opponent in the zone
-C_COOLDOWN = 4  # red, blue: physics steps left before the weapon is ready again
-C_STEP = 6  # physics steps since reset (indexes the latency ring buffer)
-C_OUTCOME = 7
-C_REASON = 8
-C_SIZE = 9
-
-# Outputs of one decision.
-F_REWARD = 0
-F_TERMS = 1  # six reward terms, envs.reward.REWARD_TERMS order
-F_RANGE = 7
-F_ATA = 8  # red, blue
-F_AA = 10  # red, blue
-F_SIZE = 12
-I_HITS = 0  # red, blue
-I_OUTCOME = 2
-I_REASON = 3
-I_SIZE = 4
-B_TERMINATED = 0
-B_TRUNCATED = 1
-B_SIZE = 2
-
 TIME_TOLERANCE_S = 1e-9
+_BAD_ACTIONS = f"actions must be manoeuvres 0..{N_ACTIONS - 1}"
 
 
 def pack_params(scenario: Scenario, limits: AircraftLimits) -> np.ndarray:
@@ -195,7 +192,7 @@ def pack_params(scenario: Scenario, limits: AircraftLimits) -> np.ndarray:
     params[GP_RAND_HEADING] = math.radians(shake.heading_deg)
     params[GP_RAND_SPEED] = shake.speed_mps
     params[GP_HEALTH : GP_HEALTH + 2] = scenario.initial_health()
-    params[GP_INITIAL : GP_INITIAL + 14] = scenario.initial_states().ravel()
+    params[GP_INITIAL : GP_INITIAL + 2 * STATE_SIZE] = scenario.initial_states().ravel()
     params[OFF_LIMITS : OFF_LIMITS + N_LIMITS] = limits.as_array()
     params[OFF_REWARD : OFF_REWARD + N_REWARD_PARAMS] = reward_params(
         scenario.reward, timing.decision_period_s
@@ -273,7 +270,7 @@ def take_frame(
     :func:`envs.dynamics.angles_from_frame` keeps at the vertical), the velocity frame into
     ``out_frame``; ``angles_from_frame(out_frame, out)`` completes ``out``.
     """
-    for k in range(4):
+    for k in range(V + 1):  # x, y, h, v
         out[k] = reported[k]
     out[PSI] = reported[PSI]
     for k in range(FRAME_SIZE):
@@ -369,7 +366,7 @@ def advance_round(
                 angles_from_frame(blue_frame, state[1])
                 slot = history[step % slots]
                 for side in range(2):
-                    for k in range(7):
+                    for k in range(STATE_SIZE):
                         slot[side, k] = state[side, k]
                 delayed = history[(step - lag) % slots]
             else:  # the angles of the aircraft that a frame arriving now reports
@@ -461,7 +458,7 @@ def advance_round(
         state[1, V],
         counters[C_HEALTH],
         counters[C_HEALTH + 1],
-        out_f[F_TERMS : F_TERMS + 6, n],
+        out_f[F_TERMS : F_TERMS + N_REWARD_TERMS, n],
     )
     return outcome != ONGOING
 
@@ -484,8 +481,8 @@ def decision_step(
 ) -> None:
     """One decision of every round still going; finished rounds repeat their final status."""
     for n in range(state.shape[0]):
-        if not done[n] and not (0 <= red_action[n] <= 6 and 0 <= blue_action[n] <= 6):
-            raise ValueError("actions must be manoeuvres 0..6")
+        if not done[n] and not (0 <= red_action[n] < N_ACTIONS and 0 <= blue_action[n] < N_ACTIONS):
+            raise ValueError(_BAD_ACTIONS)
     frames = np.empty((4, FRAME_SIZE))  # scratch: a round's velocity frames and sensed ones
     for n in range(state.shape[0]):
         out_i[I_HITS, n] = 0
@@ -495,7 +492,7 @@ def decision_step(
         if done[n]:
             write_posture(state[n], out_f, n)
             out_f[F_REWARD, n] = 0.0
-            for k in range(6):
+            for k in range(N_REWARD_TERMS):
                 out_f[F_TERMS + k, n] = 0.0
         else:
             ended = advance_round(
@@ -518,8 +515,8 @@ def perturb_initial(params: np.ndarray, state: np.ndarray, rng_states: np.ndarra
     for side in range(2):
         own = state[side]
         spread = params[GP_RAND_POSITION]
-        own[0] += next_in_range(rng_states, n, -spread, spread)
-        own[1] += next_in_range(rng_states, n, -spread, spread)
+        own[X] += next_in_range(rng_states, n, -spread, spread)
+        own[Y] += next_in_range(rng_states, n, -spread, spread)
         spread = params[GP_RAND_ALTITUDE]
         own[H] += next_in_range(rng_states, n, -spread, spread)
         spread = params[GP_RAND_SPEED]
@@ -547,8 +544,8 @@ def reset_rounds(
         if not mask[n]:
             continue
         for side in range(2):
-            for k in range(7):
-                state[n, side, k] = params[GP_INITIAL + 7 * side + k]
+            for k in range(STATE_SIZE):
+                state[n, side, k] = params[GP_INITIAL + STATE_SIZE * side + k]
         if params[GP_RANDOMIZE] != 0.0:
             perturb_initial(params, state[n], rng_states, n)
         for k in range(C_SIZE):
@@ -560,7 +557,7 @@ def reset_rounds(
             clock[n, K_LAST_HIT + side] = -1.0
         for slot in range(history.shape[1]):
             for side in range(2):
-                for k in range(7):
+                for k in range(STATE_SIZE):
                     history[n, slot, side, k] = state[n, side, k]
         for side in range(2):
             read_frame(sensor_p, state[n, 1 - side], rng_states, n, sensed[n, side])
@@ -629,5 +626,7 @@ def build_kernels(jit: bool) -> Kernels:
 
 _KERNEL_MODULES = (sys.modules[__name__], sensors, reward, observation, geometry, rng)
 refresh_stale_caches(
-    "core_kernels", _KERNEL_MODULES, (*_KERNEL_MODULES, dynamics, maneuvers, aircraft, outcomes)
+    "core_kernels",
+    _KERNEL_MODULES,
+    (*_KERNEL_MODULES, dynamics, maneuvers, aircraft, outcomes, layout),
 )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, SupportsInt
 
@@ -9,14 +10,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from envs.info import BLUE, RED, reset_info, step_info
+from envs.info import reset_info, step_info
+from envs.layout import BLUE, F_REWARD, N_ACTIONS, OBS_ANGLE_ENTRIES, OBS_SIZE, RED
 
-F_REWARD = 0  # row of red's reward in the core's float block (envs.core_kernels.F_REWARD)
-
-N_ACTIONS = 7
-OBS_DIM = 14
-# Entries of the observation that are angles mapped from [0, pi] onto [-1, 1] (AA, ATA, HCA).
-_ANGLE_ENTRIES = (8, 9, 10, 11, 13)
+OBS_DIM = OBS_SIZE  # the observation size under the name this module has always exported
+_ANGLE_ENTRIES = OBS_ANGLE_ENTRIES  # angles mapped from [0, pi] onto [-1, 1]
 # Round seeds drawn when reset() is called without one; SeedSequence takes any such integer.
 _ROUND_SEED_HIGH = 2**63 - 1
 
@@ -38,6 +36,22 @@ def resolve_scenario(scenario: Any) -> Any:
         f"scenario must be a scenario name, a path to a scenario YAML file or a Scenario, "
         f"got {type(scenario).__name__}"
     )
+
+
+def resolve_aircraft(aircraft: Any) -> Any:
+    """``None`` (the scenario's own aircraft), ``AircraftLimits`` as is, a name or a path
+    loaded with ``envs.aircraft.load_aircraft``, or a mapping of its fields."""
+    from envs.aircraft import AircraftLimits, limits_from_dict, load_aircraft
+
+    if aircraft is None or isinstance(aircraft, AircraftLimits):
+        return aircraft
+    if isinstance(aircraft, str | Path):
+        return load_aircraft(aircraft)
+    if isinstance(aircraft, Mapping):
+        return limits_from_dict(dict(aircraft), source="aircraft")
+    raise TypeError(f"aircraft must be None, an aircraft name, a path to an aircraft YAML "
+                    f"file, a mapping of its fields or AircraftLimits, got "
+                    f"{type(aircraft).__name__}")
 
 
 def observation_space() -> spaces.Box:
@@ -151,6 +165,8 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
     | `record`   | bool                    | `False`    | keep the round for `round_record` |
     | `record_rate_hz` | float             | `10.0`     | frames per second it keeps        |
     | `render_mode` | `None` / `"rgb_array"` | `None`   | `render()` draws the round so far |
+    | `aircraft` | name, path, mapping or `AircraftLimits` | `None` | limits both sides fly   |
+    |            |                         |            | with (`None`: the scenario's)     |
 
     Expert names: ``expert`` (all-round), ``pursuit``, ``evade``, ``straight``, ``random``.
     ``render_mode="rgb_array"`` records the round (as ``record=True``) and ``render()``
@@ -168,6 +184,7 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
         record: bool = False,
         render_mode: str | None = None,
         record_rate_hz: float = 10.0,
+        aircraft: Any = None,
     ) -> None:
         from envs.core import DogfightCore
         from envs.experts import make_opponent
@@ -179,7 +196,8 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
             )
         self.render_mode = render_mode
         self.scenario = resolve_scenario(scenario)
-        self.core = DogfightCore(self.scenario, n_rounds=1, backend=backend)
+        self.core = DogfightCore(self.scenario, n_rounds=1,
+                                 backend=backend, aircraft=resolve_aircraft(aircraft))
         self.opponent = make_opponent(opponent, 1, seed=0)
         self.record = record or render_mode == "rgb_array"
         self.record_rate_hz = record_rate_hz

@@ -1,9 +1,9 @@
-"""3-DOF point-mass aircraft dynamics in load-factor form (SPEC §2), as numba kernels.
+"""3-DOF point-mass aircraft dynamics in load-factor form (docs/reading.md §2), as numba kernels.
 
 State ``float64[7]`` = ``[x, y, h, v, gamma, psi, mu]``: north, east, altitude up (m), speed
 (m/s), flight-path angle, heading (0 = north, clockwise positive) and bank (positive = right
 wing down), all angles in radians. Controls: axial load factor ``n_x``, normal load factor
-``n_z`` (g) and roll rate ``p`` (rad/s). The equations of SPEC §2::
+``n_z`` (g) and roll rate ``p`` (rad/s). The equations of docs/reading.md §2::
 
     x' = v cos(gamma) cos(psi)     y' = v cos(gamma) sin(psi)     h' = v sin(gamma)
     v' = g (n_x - sin(gamma))
@@ -30,11 +30,13 @@ Clipping gamma would forbid the vertical manoeuvres of the paper's Fig. 12. So o
    bank are not separately defined, the heading is kept and the bank takes the rest.
 
 Interpretation: ``p`` is the roll rate about the velocity vector (what a pilot commands).
-It equals the Euler bank rate mu' = p of SPEC §2 whenever gamma = 0 or ``n_z sin mu = 0``;
+It equals the Euler bank rate mu' = p of docs/reading.md §2 whenever gamma = 0 or
+``n_z sin mu = 0``;
 elsewhere the Euler bank rate is ``p + g n_z sin(mu) tan(gamma) / v``, a term singular at the
 vertical. The manoeuvre law (:mod:`envs.maneuvers`, switch ``bank_hold`` of the aircraft
 config) adds the opposite of that term to its roll command, within the roll-rate limit, so the
-game flies SPEC's mu' = p away from the vertical and stays finite through it.
+game flies the bank equation mu' = p (docs/reading.md §2) away from the vertical and stays
+finite through it.
 
 Rodrigues' coefficients ``sin(t)/t`` and ``(1 - cos t)/t^2`` use their Taylor series for the
 small rotation of a 100 Hz step (:func:`rotation_coefficients`). Inside a decision the game
@@ -51,19 +53,16 @@ bare model (rates use ``max(v, V_FLOOR)`` so they stay finite at v = 0).
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
 
-# State layout.
-X = 0
-Y = 1
-H = 2
-V = 3
-GAMMA = 4
-PSI = 5
-MU = 6
-STATE_SIZE = 7
+from envs import layout
+from envs.kernel_cache import refresh_stale_caches
+
+# The state layout is envs.layout's (read here as envs.dynamics.* too).
+from envs.layout import GAMMA, MU, PSI, STATE_SIZE, H, V, X, Y
 
 # Control layout.
 NX = 0
@@ -349,7 +348,8 @@ def propagate(
     ctrl = np.asarray(controls, dtype=np.float64)
     if out.shape != (STATE_SIZE,) or ctrl.shape != (CONTROL_SIZE,):
         raise ValueError(
-            f"state must have shape (7,) and controls (3,), got {out.shape} and {ctrl.shape}"
+            f"state must have shape ({STATE_SIZE},) and controls ({CONTROL_SIZE},), got "
+            f"{out.shape} and {ctrl.shape}"
         )
     v_min, v_max = _speed_bounds(speed_range)
     _propagate_inplace(
@@ -370,14 +370,22 @@ def propagate_batch(
     """:func:`propagate` for ``(N, 7)`` states; ``controls`` is ``(N, 3)`` or one ``(3,)`` row."""
     out = np.array(states, dtype=np.float64).copy()
     if out.ndim != 2 or out.shape[1] != STATE_SIZE:
-        raise ValueError(f"states must have shape (N, 7), got {out.shape}")
+        raise ValueError(f"states must have shape (N, {STATE_SIZE}), got {out.shape}")
     ctrl = np.asarray(controls, dtype=np.float64)
     if ctrl.shape == (CONTROL_SIZE,):
         ctrl = np.broadcast_to(ctrl, (out.shape[0], CONTROL_SIZE))
     if ctrl.shape != (out.shape[0], CONTROL_SIZE):
-        raise ValueError(f"controls must have shape (3,) or ({out.shape[0]}, 3), got {ctrl.shape}")
+        raise ValueError(
+            f"controls must have shape ({CONTROL_SIZE},) or ({out.shape[0]}, {CONTROL_SIZE}), "
+            f"got {ctrl.shape}"
+        )
     v_min, v_max = _speed_bounds(speed_range)
     _propagate_batch_inplace(
         out, np.ascontiguousarray(ctrl), _check_steps(steps), float(dt), float(g), v_min, v_max
     )
     return out
+
+
+# The kernels read envs.layout's indices as compile-time constants and numba checks only this
+# file: drop their cached machine code when the layout changed (see envs.kernel_cache).
+refresh_stale_caches("dynamics", (sys.modules[__name__],), (sys.modules[__name__], layout))

@@ -40,17 +40,24 @@ from envs.dynamics import (
     V_FLOOR,
     G,
 )
-from envs.maneuvers import (
-    COS_GAMMA_FLOOR,
-    COS_GAMMA_FLOOR_SQ,
+from envs.layout import (
+    GAMMA,
+    MU,
+    N_ACTIONS,
     NX_MAX,
     NX_MIN,
     NZ_MAX,
     NZ_MIN,
+    PSI,
     ROLL_LEFT,
     ROLL_RIGHT,
     STEADY,
+    H,
+    V,
+    X,
+    Y,
 )
+from envs.maneuvers import COS_GAMMA_FLOOR, COS_GAMMA_FLOOR_SQ
 
 State = tuple[float, float, float, float, float, float, float]
 
@@ -139,11 +146,11 @@ def step(state: State, nx: float, nz: float, p: float, dt: float, g: float) -> S
 
 def clamp_speed(state: State, v_min: float, v_max: float) -> State:
     """``state`` with its speed held inside ``[v_min, v_max]``."""
-    v = state[3]
+    v = state[V]
     if v < v_min:
-        return (*state[:3], v_min, *state[4:])
+        return (*state[:V], v_min, *state[V + 1 :])
     if v > v_max:
-        return (*state[:3], v_max, *state[4:])
+        return (*state[:V], v_max, *state[V + 1 :])
     return state
 
 
@@ -188,9 +195,9 @@ def propagate(
 
 def trim_controls(state: State, limits: Sequence[float]) -> tuple[float, float]:
     """``(n_x, n_z)`` holding speed and flight path; as :func:`envs.maneuvers.trim_controls`."""
-    sg = math.sin(state[4])
-    cg = math.cos(state[4])
-    cm = math.cos(state[6])
+    sg = math.sin(state[GAMMA])
+    cg = math.cos(state[GAMMA])
+    cm = math.cos(state[MU])
     nx = min(max(sg, limits[LIM_NX_MIN]), limits[LIM_NX_MAX])
     if cm == 0.0:
         nz = limits[LIM_NZ_MAX] if cg >= 0.0 else limits[LIM_NZ_MIN]
@@ -201,11 +208,11 @@ def trim_controls(state: State, limits: Sequence[float]) -> tuple[float, float]:
 
 def bank_hold_rate(state: State, nz: float, g: float) -> float:
     """Roll rate holding the bank; as :func:`envs.maneuvers.bank_hold_rate`."""
-    cg = math.cos(state[4])
+    cg = math.cos(state[GAMMA])
     if abs(cg) < COS_GAMMA_FLOOR:
         cg = COS_GAMMA_FLOOR
-    v = state[3] if state[3] > V_FLOOR else V_FLOOR
-    return -g * nz * math.sin(state[6]) * math.sin(state[4]) / (cg * v)
+    v = state[V] if state[V] > V_FLOOR else V_FLOOR
+    return -g * nz * math.sin(state[MU]) * math.sin(state[GAMMA]) / (cg * v)
 
 
 def maneuver_controls(
@@ -288,15 +295,15 @@ def angles_from_frame(frame: Sequence[float], state: MutableSequence[float]) -> 
         psi = wrap_angle(math.atan2(n10, n00))
         mu = wrap_angle(math.atan2(n21, n22))
     else:
-        kept = float(state[5])
+        kept = float(state[PSI])
         psi = wrap_angle(kept)
         if n20 < 0.0:
             mu = wrap_angle(math.atan2(n01, n11) + kept)
         else:
             mu = wrap_angle(math.atan2(-n01, n11) - kept)
-    state[4] = gamma
-    state[5] = psi
-    state[6] = mu
+    state[GAMMA] = gamma
+    state[PSI] = psi
+    state[MU] = mu
 
 
 def frame_step(
@@ -311,14 +318,14 @@ def frame_step(
     v_max: float,
 ) -> None:
     """Position, speed and velocity frame one step on; as :func:`envs.dynamics.frame_step`."""
-    x, y, h, v = (float(value) for value in state[:4])
+    x, y, h, v = (float(value) for value in state[: V + 1])
     c00, c01, c02, c10, c11, c12, c20, c21, c22 = (float(value) for value in frame)
     v_rate = v if v > V_FLOOR else V_FLOOR
     sg = -c20
-    state[0] = x + v * c00 * dt
-    state[1] = y + v * c10 * dt
-    state[2] = h + v * sg * dt
-    state[3] = min(max(v + g * (nx - sg) * dt, v_min), v_max)
+    state[X] = x + v * c00 * dt
+    state[Y] = y + v * c10 * dt
+    state[H] = h + v * sg * dt
+    state[V] = min(max(v + g * (nx - sg) * dt, v_min), v_max)
 
     wx = p * dt
     rate_scale = g / v_rate * dt  # off the frame's chain of dependent operations
@@ -366,7 +373,7 @@ def maneuver_setpoints(action: int, limits: Sequence[float]) -> tuple[float, flo
     elif action == ROLL_LEFT:
         p = -limits[LIM_P_MAX]
     else:
-        raise ValueError(f"maneuver action must be in 0..6, got {action}")
+        raise ValueError(f"maneuver action must be in 0..{N_ACTIONS - 1}, got {action}")
     return nx, nz, p
 
 
@@ -415,7 +422,7 @@ def frame_law_step(
     g: float,
 ) -> None:
     """One step with setpoints on a carried frame; as :func:`envs.maneuvers.frame_law_step`."""
-    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, float(state[3]), frame, limits, g)
+    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, float(state[V]), frame, limits, g)
     frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 

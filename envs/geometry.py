@@ -1,4 +1,4 @@
-"""Relative geometry of two aircraft: range, ATA, AA, HCA (SPEC section 4).
+"""Relative geometry of two aircraft: range, ATA, AA, HCA (docs/reading.md §4).
 
 States follow the project layout ``[x, y, h, v, gamma, psi, mu]`` (north, east, altitude
 up; heading 0 = north, clockwise positive). All angles are radians in [0, pi]:

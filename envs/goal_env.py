@@ -5,10 +5,10 @@ AA / 180°)`` from the true states. The default desired goal is the weapon-zone 
 of the scenario's active weapon zone: range in the middle of the zone's range interval,
 ATA 0, AA 0, reached within the zone's half-width in range (so anywhere in the zone's
 range), the zone's cone in ATA, and ``aa_tolerance_deg`` in AA (60°: well aft of blue's
-wing line, not abeam). SPEC §8 says only "range within the zone, ATA small, AA small":
-the AA tolerance and the bonus are interpretations; their values live in the scenario's
-``goal`` section (``paper_configs/scenarios/_game_rules.yaml``), and a ``goal=`` argument
-(a ``GoalConfig`` or a dict of some of its fields) overrides them.
+wing line, not abeam). The paper says nothing of the goal's tolerances or of a goal reward
+(docs/reading.md §8): the AA tolerance and the bonus are interpretations; their values live
+in the scenario's ``goal`` section (``paper_configs/scenarios/_game_rules.yaml``), and a
+``goal=`` argument (a ``GoalConfig`` or a dict of some of its fields) overrides them.
 
 Reward contract (docs/architecture.md): ``compute_reward(achieved, desired, info)`` is
 ``info["reward_base"]`` (the goal-independent game reward, 0 when absent) plus ``bonus``

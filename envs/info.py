@@ -27,12 +27,23 @@ from typing import Any
 
 import numpy as np
 
+# The sides, the reward terms and the rows of the core's output blocks are envs.layout's
+# (numba-free: importing the info layer compiles nothing); RED, BLUE and REWARD_TERMS are
+# also read as envs.info.*.
+from envs.layout import (
+    BLUE,
+    F_AA,
+    F_ATA,
+    F_RANGE,
+    F_TERMS,
+    I_HITS,
+    I_OUTCOME,
+    I_REASON,
+    RED,
+    REWARD_TERMS,
+)
 from envs.outcomes import BLUE_WIN, DRAW, END_REASONS, ONGOING, RED_WIN
 
-RED, BLUE = 0, 1
-# The core's reward terms (``envs.reward.REWARD_TERMS``, kept here so that importing the
-# info layer compiles nothing; a test checks that the two agree).
-REWARD_TERMS: tuple[str, ...] = ("r_env", "r_a", "r_d", "r_v", "r_blood", "r_shape")
 NO_ACTION = -1
 
 
@@ -50,10 +61,6 @@ OUTCOME_NAMES: tuple[np.ndarray, np.ndarray] = (
     np.array(_OUTCOME_STR[BLUE]),
 )
 _SIGN = (1.0, -1.0)
-# Rows of the core's output blocks (``envs.core_kernels`` F_* / I_*, kept here so that importing
-# the info layer compiles nothing; a test checks that they agree) and the end-reason names.
-_F_TERMS, _F_RANGE, _F_ATA, _F_AA = 1, 7, 8, 10
-_I_HITS, _I_OUTCOME, _I_REASON = 0, 2, 3
 _END_REASON_STR: tuple[str, ...] = tuple(str(name) for name in END_REASONS)
 
 
@@ -94,28 +101,28 @@ def step_info(
     floats = getattr(result, "floats", None)
     if floats is None:
         return _step_info_from_views(core, result, index, opponent_action, side)
-    # One conversion per block of the kernel's outputs (layouts F_*, I_* of core_kernels).
+    # One conversion per block of the kernel's outputs (layouts F_*, I_* of envs.layout).
     f = floats[:, index].tolist()
     i = result.ints[:, index].tolist()
     health = core.health[index].tolist()
     other = 1 - side
     info: dict[str, Any] = {
-        "outcome": _OUTCOME_STR[side][i[_I_OUTCOME]],
-        "end_reason": _END_REASON_STR[i[_I_REASON]],
+        "outcome": _OUTCOME_STR[side][i[I_OUTCOME]],
+        "end_reason": _END_REASON_STR[i[I_REASON]],
         "health": (health[side], health[other]),
-        "hits": (i[_I_HITS + side], i[_I_HITS + other]),
+        "hits": (i[I_HITS + side], i[I_HITS + other]),
         "opponent_action": int(opponent_action),
-        "range_m": f[_F_RANGE],
-        "ata_deg": f[_F_ATA + side],
-        "aa_deg": f[_F_AA + side],
+        "range_m": f[F_RANGE],
+        "ata_deg": f[F_ATA + side],
+        "aa_deg": f[F_AA + side],
         "time_s": float(core.time_s[index]),
     }
     if side == RED:
         for k, name in enumerate(REWARD_TERMS):
-            info[name] = f[_F_TERMS + k]
+            info[name] = f[F_TERMS + k]
     else:
         for k, name in enumerate(REWARD_TERMS):
-            info[name] = -f[_F_TERMS + k]
+            info[name] = -f[F_TERMS + k]
     return info
 
 

@@ -1,18 +1,18 @@
-"""The 7 basic manoeuvres of the paper's Fig. 4 as a control law (SPEC §3).
+"""The 7 basic manoeuvres of the paper's Fig. 4 as a control law (docs/reading.md §3).
 
 An action names at most one control channel and drives it to its limit; the channels it does
 not name take their trim value, recomputed from the current state at every physics step:
 
 - ``n_x = sin(gamma)`` holds the speed (v' = 0),
 - ``n_z = cos(gamma) / cos(mu)`` holds the flight path (gamma' = 0),
-- ``p = 0`` holds the bank (SPEC's mu' = p),
+- ``p = 0`` holds the bank (the bank equation mu' = p, docs/reading.md §2),
 
 each clipped to the aircraft's limits (so a steep bank cannot hold the flight path with
 finite g, and the aircraft sinks). The dynamics roll about the velocity vector, where a
 zero roll rate holds the bank only in level flight; with the limit ``LIM_BANK_HOLD`` set (the
 default config) the roll channel adds the rate ``-g n_z sin(mu) tan(gamma) / v`` that keeps
 mu' equal to the commanded rate, the total held within the roll-rate limit, so that away from
-the vertical the manoeuvres fly SPEC §2's equations exactly.
+the vertical the manoeuvres fly docs/reading.md §2's equations exactly.
 
 A second form of the same law, :func:`frame_law_step`, reads it off a carried velocity frame
 (:mod:`envs.dynamics`) with the action's setpoints taken once per decision
@@ -25,10 +25,12 @@ that the game core can call these kernels inside its 100 Hz loop without allocat
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
 
+from envs import aircraft, dynamics, layout
 from envs.aircraft import (
     LIM_BANK_HOLD,
     LIM_NX_MAX,
@@ -39,38 +41,31 @@ from envs.aircraft import (
     LIM_V_MAX,
     LIM_V_MIN,
 )
-from envs.dynamics import (
-    DT,
+from envs.dynamics import DT, V_FLOOR, G, euler_step_limited, frame_step
+from envs.kernel_cache import refresh_stale_caches
+
+# The manoeuvres (action indices and names) are envs.layout's (read as envs.maneuvers.* too).
+from envs.layout import (
     GAMMA,
+    MANEUVER_NAMES,  # noqa: F401
     MU,
+    N_ACTIONS,
+    NX_MAX,
+    NX_MIN,
+    NZ_MAX,
+    NZ_MIN,
+    ROLL_LEFT,
+    ROLL_RIGHT,
     STATE_SIZE,
-    V_FLOOR,
-    G,
+    STEADY,
     V,
-    euler_step_limited,
-    frame_step,
 )
 
 COS_GAMMA_FLOOR = 1e-12  # keeps tan(gamma) finite at the vertical; the roll limit bounds it
 COS_GAMMA_FLOOR_SQ = COS_GAMMA_FLOOR * COS_GAMMA_FLOOR
 
-STEADY = 0
-NZ_MAX = 1
-NZ_MIN = 2
-NX_MAX = 3
-NX_MIN = 4
-ROLL_RIGHT = 5
-ROLL_LEFT = 6
-N_MANEUVERS = 7
-MANEUVER_NAMES = (
-    "steady",  # 0: all channels trimmed
-    "nz_max",  # 1: pull to the maximum normal load factor
-    "nz_min",  # 2: push to the minimum normal load factor
-    "nx_max",  # 3: full axial acceleration
-    "nx_min",  # 4: full axial deceleration
-    "roll_right",  # 5: roll right at the maximum rate
-    "roll_left",  # 6: roll left at the maximum rate
-)
+N_MANEUVERS = N_ACTIONS  # the name this module has always given the action count
+_BAD_ACTION = f"maneuver action must be in 0..{N_ACTIONS - 1}"
 
 
 @njit(cache=True, fastmath=False)
@@ -157,7 +152,7 @@ def maneuver_setpoints(action: int, limits: np.ndarray) -> tuple[float, float, f
     elif action == ROLL_LEFT:
         p = -limits[LIM_P_MAX]
     else:
-        raise ValueError("maneuver action must be in 0..6")
+        raise ValueError(_BAD_ACTION)
     return nx, nz, p
 
 
@@ -252,3 +247,10 @@ def fly(
     for _ in range(steps):
         maneuver_step(out, action, limits, dt, g)
     return out
+
+
+# The kernels read envs.layout's indices as compile-time constants and inline the dynamics;
+# numba checks only this file: drop their cached machine code when a source they are built
+# from changed (see envs.kernel_cache).
+_THIS = sys.modules[__name__]
+refresh_stale_caches("maneuvers", (_THIS,), (_THIS, dynamics, aircraft, layout))

@@ -1,7 +1,8 @@
-"""The 14-dim observation of Section 3.2.1 (SPEC section 4), from one side's point of view.
+"""The 14-dim observation of Section 3.2.1 (docs/reading.md §4), from one side's point of view.
 
-Layout (index: quantity, scaling to about [-1, 1]); "r" is the observing side, "b" its
-opponent, whatever their colours, so blue's view of red mirrors red's view of blue:
+Layout (index: quantity, scaling to about [-1, 1]; the indices are ``envs.layout.OBS_*``);
+"r" is the observing side, "b" its opponent, whatever their colours, so blue's view of red
+mirrors red's view of blue:
 
 ==  =========  ================================================================
  0  v_r        (v - speed_center) / speed_scale                 (own, current)
@@ -33,13 +34,29 @@ import numba
 import numpy as np
 
 from envs.geometry import relative_geometry
+from envs.layout import (  # OBS_NAMES and OBS_SIZE are also read as envs.observation.*
+    OBS_AA_B,
+    OBS_AA_R,
+    OBS_ATA_B,
+    OBS_ATA_R,
+    OBS_DH,
+    OBS_H_B,
+    OBS_H_R,
+    OBS_HCA,
+    OBS_NAMES,  # noqa: F401
+    OBS_SIZE,  # noqa: F401
+    OBS_V_B,
+    OBS_V_R,
+    OBS_X_B,
+    OBS_X_R,
+    OBS_Y_B,
+    OBS_Y_R,
+    H,
+    V,
+    X,
+    Y,
+)
 from envs.scenario import ObservationScales
-
-OBS_SIZE = 14
-OBS_NAMES: tuple[str, ...] = (
-    "v_r", "v_b", "x_r", "y_r", "h_r", "x_b", "y_b", "h_b",
-    "aa_r", "aa_b", "ata_r", "ata_b", "dh", "hca",
-)  # fmt: skip
 
 SCALE_POSITION = 0
 SCALE_ALT_CENTER = 1
@@ -69,20 +86,20 @@ def observe(own: np.ndarray, opponent: np.ndarray, scales: np.ndarray, out: np.n
     _, opp_ata, opp_aa, _ = relative_geometry(opponent, own)
     angle_scale = 2.0 / math.pi
     position_scale = scales[SCALE_POSITION]
-    out[0] = (own[3] - scales[SCALE_SPEED_CENTER]) / scales[SCALE_SPEED]
-    out[1] = (opponent[3] - scales[SCALE_SPEED_CENTER]) / scales[SCALE_SPEED]
-    out[2] = own[0] / position_scale
-    out[3] = own[1] / position_scale
-    out[4] = (own[2] - scales[SCALE_ALT_CENTER]) / scales[SCALE_ALT]
-    out[5] = opponent[0] / position_scale
-    out[6] = opponent[1] / position_scale
-    out[7] = (opponent[2] - scales[SCALE_ALT_CENTER]) / scales[SCALE_ALT]
-    out[8] = own_aa * angle_scale - 1.0
-    out[9] = opp_aa * angle_scale - 1.0
-    out[10] = own_ata * angle_scale - 1.0
-    out[11] = opp_ata * angle_scale - 1.0
-    out[12] = (own[2] - opponent[2]) / scales[SCALE_DH]
-    out[13] = hca * angle_scale - 1.0
+    out[OBS_V_R] = (own[V] - scales[SCALE_SPEED_CENTER]) / scales[SCALE_SPEED]
+    out[OBS_V_B] = (opponent[V] - scales[SCALE_SPEED_CENTER]) / scales[SCALE_SPEED]
+    out[OBS_X_R] = own[X] / position_scale
+    out[OBS_Y_R] = own[Y] / position_scale
+    out[OBS_H_R] = (own[H] - scales[SCALE_ALT_CENTER]) / scales[SCALE_ALT]
+    out[OBS_X_B] = opponent[X] / position_scale
+    out[OBS_Y_B] = opponent[Y] / position_scale
+    out[OBS_H_B] = (opponent[H] - scales[SCALE_ALT_CENTER]) / scales[SCALE_ALT]
+    out[OBS_AA_R] = own_aa * angle_scale - 1.0
+    out[OBS_AA_B] = opp_aa * angle_scale - 1.0
+    out[OBS_ATA_R] = own_ata * angle_scale - 1.0
+    out[OBS_ATA_B] = opp_ata * angle_scale - 1.0
+    out[OBS_DH] = (own[H] - opponent[H]) / scales[SCALE_DH]
+    out[OBS_HCA] = hca * angle_scale - 1.0
 
 
 @numba.njit(cache=True)

@@ -18,20 +18,27 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from envs.dogfight_env import N_ACTIONS, draw_round_seed, observation_space, resolve_scenario
-from envs.info import BLUE, RED, reset_info, step_info
+from envs.dogfight_env import (
+    draw_round_seed,
+    observation_space,
+    resolve_aircraft,
+    resolve_scenario,
+)
+from envs.info import reset_info, step_info
+from envs.layout import BLUE, N_ACTIONS, RED
 
 AGENTS: tuple[str, str] = ("red", "blue")
 _SIDES: dict[str, int] = {"red": RED, "blue": BLUE}
 
 
 class DogfightParallelEnv(ParallelEnv[str, np.ndarray, int]):
-    """Red and blue act together; ``scenario`` and ``backend`` as ``TZSG3D-v0``."""
+    """Red and blue act together; ``scenario``, ``aircraft`` and ``backend`` as ``TZSG3D-v0``."""
 
     metadata: dict[str, Any] = {"name": "tzsg3d_v0", "render_modes": [], "is_parallelizable": True}
 
     def __init__(
-        self, scenario: Any = "fig9c", backend: str = "numba", render_mode: str | None = None
+        self, scenario: Any = "fig9c", backend: str = "numba", render_mode: str | None = None,
+        aircraft: Any = None,
     ) -> None:
         from envs.core import DogfightCore
 
@@ -40,7 +47,8 @@ class DogfightParallelEnv(ParallelEnv[str, np.ndarray, int]):
                              f"{render_mode!r}")
         self.render_mode = render_mode
         self.scenario = resolve_scenario(scenario)
-        self.core = DogfightCore(self.scenario, n_rounds=1, backend=backend)
+        self.core = DogfightCore(self.scenario, n_rounds=1, backend=backend,
+                                 aircraft=resolve_aircraft(aircraft))
         self.possible_agents = list(AGENTS)
         self.agents: list[str] = []
         self._observation_space = observation_space()

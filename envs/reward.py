@@ -1,4 +1,4 @@
-"""Red's reward per decision, SPEC section 6 (the paper's Eqs. 11-17), as a numba kernel.
+"""Red's reward per decision, docs/reading.md §6 (the paper's Eqs. 11-17), as a numba kernel.
 
     r = r_env + r_shape,   r_shape = w_a r_a + w_d r_d + w_v r_v + r_blood
 
@@ -6,7 +6,8 @@
 - ``r_a = 1 - (ATA_r + AA_r) / (2 pi)`` at the end of the decision (1 on blue's tail).
 - ``r_d = (d_t - d_{t+1}) / (v_r dt)``: closure over the decision, normalised by the
   distance red covers (``v_r`` at the start of the decision). Interpretation: the paper
-  prints the fraction upside down.
+  prints the fraction upside down; ``distance_reading: printed`` computes it as printed,
+  ``(v_r dt) / (d_t - d_{t+1})`` (0 when the range does not change).
 - ``r_v``: Eq. (14) on a speed ratio q: 0.1 below 0.6, q - 0.5 up to 1.5, 1 above. The
   default q is red's speed over blue's; ``literal`` uses the printed v_b / v_r.
 - ``r_blood = health_r - health_b`` after the decision.
@@ -23,11 +24,17 @@ import math
 import numba
 import numpy as np
 
+from envs.layout import (  # noqa: F401  (REWARD_TERMS: importable from here too)
+    REWARD_TERMS,
+    TERM_A,
+    TERM_BLOOD,
+    TERM_D,
+    TERM_ENV,
+    TERM_SHAPE,
+    TERM_V,
+)
 from envs.outcomes import BLUE_WIN, RED_WIN
 from envs.scenario import Reward
-
-REWARD_TERMS: tuple[str, ...] = ("r_env", "r_a", "r_d", "r_v", "r_blood", "r_shape")
-TERM_ENV, TERM_A, TERM_D, TERM_V, TERM_BLOOD, TERM_SHAPE = range(6)
 
 REW_R0 = 0
 REW_NEAR_A = 1
@@ -39,7 +46,8 @@ REW_FAR_V = 6
 REW_SWITCH_RANGE = 7
 REW_LITERAL_SPEED_RATIO = 8
 REW_DECISION_S = 9
-N_REWARD_PARAMS = 10
+REW_PRINTED_DISTANCE = 10
+N_REWARD_PARAMS = 11
 
 
 def reward_params(reward: Reward, decision_period_s: float) -> np.ndarray:
@@ -55,6 +63,7 @@ def reward_params(reward: Reward, decision_period_s: float) -> np.ndarray:
     params[REW_SWITCH_RANGE] = reward.switch_range_m
     params[REW_LITERAL_SPEED_RATIO] = 1.0 if reward.speed_ratio == "literal" else 0.0
     params[REW_DECISION_S] = decision_period_s
+    params[REW_PRINTED_DISTANCE] = 1.0 if reward.distance_reading == "printed" else 0.0
     return params
 
 
@@ -90,7 +99,14 @@ def red_reward(
     elif outcome == BLUE_WIN:
         r_env = -params[REW_R0]
     r_a = 1.0 - (red_ata + red_aa) / (2.0 * math.pi)
-    r_d = (range_before - range_after) / (red_speed_before * params[REW_DECISION_S])
+    covered = red_speed_before * params[REW_DECISION_S]
+    closure = range_before - range_after
+    if params[REW_PRINTED_DISTANCE] == 0.0:
+        r_d = closure / covered
+    elif closure != 0.0:
+        r_d = covered / closure
+    else:
+        r_d = 0.0
     if params[REW_LITERAL_SPEED_RATIO] != 0.0:
         r_v = speed_reward(blue_speed / red_speed)
     else:

@@ -25,31 +25,27 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    ValidationInfo,
-    field_validator,
-    model_validator,
+from pydantic import Field, ValidationInfo, field_validator, model_validator
+
+from envs.config_files import (
+    CONFIG_DIR_ENV,
+    ConfigFileError,
+    StrictModel,
+    available,
+    config_dir,
+    read_yaml,
+    resolve_config,
+    validate,
 )
 
-CONFIG_DIR_ENV = "TZSG3D_CONFIG_DIR"
 BASE_FIELD = "base"
 
+__all__ = ["CONFIG_DIR_ENV", "Scenario", "ScenarioError", "apply_overrides", "config_dir",
+           "list_scenarios", "load_scenario", "scenario_data", "scenario_from_dict"]
 
-class ScenarioError(ValueError):
+
+class ScenarioError(ConfigFileError):
     """A scenario file could not be loaded; the message names file, field and expectation."""
-
-
-def config_dir() -> Path:
-    """The ``paper_configs`` directory (``$TZSG3D_CONFIG_DIR`` overrides the repository's)."""
-    override = os.environ.get(CONFIG_DIR_ENV)
-    if override:
-        return Path(override).expanduser()
-    return Path(__file__).resolve().parent.parent / "paper_configs"
 
 
 def scenarios_dir() -> Path:
@@ -67,11 +63,7 @@ def aircraft_source(name_or_path: str) -> str | Path:
     return candidate if candidate.is_file() else name_or_path
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class SideSetup(_Strict):
+class SideSetup(StrictModel):
     """Initial condition of one aircraft, in the paper's printed convention."""
 
     position_xyz_m: tuple[float, float, float] = Field(
@@ -99,7 +91,7 @@ class SideSetup(_Strict):
         )
 
 
-class Timing(_Strict):
+class Timing(StrictModel):
     """Clock of the game: physics step, decision period, round length."""
 
     decision_period_s: float = Field(1.0, gt=0.0)
@@ -125,7 +117,7 @@ class Timing(_Strict):
         return int(math.ceil(self.max_time_s / self.decision_period_s - 1e-9))
 
 
-class WeaponZone(_Strict):
+class WeaponZone(StrictModel):
     """A hit needs ``min_range_m <= d <= range_m`` and ATA <= ``cone_deg`` held ``dwell_s``.
 
     After a hit the weapon is cold for ``cooldown_s``; only then does a new dwell start.
@@ -139,7 +131,7 @@ class WeaponZone(_Strict):
     note: str = ""
 
 
-class KillRate(_Strict):
+class KillRate(StrictModel):
     """Measured share of expert-vs-expert rounds ending in a kill under one zone variant."""
 
     rounds: int = Field(ge=1)
@@ -150,7 +142,7 @@ class KillRate(_Strict):
     note: str = ""
 
 
-class WeaponZoneConfig(_Strict):
+class WeaponZoneConfig(StrictModel):
     """Named zone variants, the one in force, and the measurements that justify the choice."""
 
     variants: dict[str, WeaponZone]
@@ -182,7 +174,7 @@ class WeaponZoneConfig(_Strict):
         return self.variants[self.active]
 
 
-class SensorFrames(_Strict):
+class SensorFrames(StrictModel):
     """Frames of the opponent arrive at uniform random intervals (the paper's ~5-10 Hz)."""
 
     enabled: bool = True
@@ -197,14 +189,14 @@ class SensorFrames(_Strict):
         return value
 
 
-class SensorLatency(_Strict):
+class SensorLatency(StrictModel):
     """A frame reports the opponent as it was ``seconds`` ago."""
 
     enabled: bool = False
     seconds: float = Field(0.0, ge=0.0, le=5.0)
 
 
-class SensorNoise(_Strict):
+class SensorNoise(StrictModel):
     """Gaussian noise (standard deviations) added to each reported quantity."""
 
     enabled: bool = False
@@ -213,13 +205,13 @@ class SensorNoise(_Strict):
     angle_deg: float = Field(0.0, ge=0.0)
 
 
-class Sensors(_Strict):
+class Sensors(StrictModel):
     frames: SensorFrames = SensorFrames()
     latency: SensorLatency = SensorLatency()
     noise: SensorNoise = SensorNoise()
 
 
-class RewardWeights(_Strict):
+class RewardWeights(StrictModel):
     """Weights of the angle, distance and speed terms; they must sum to 1 (Eq. 16)."""
 
     angle: float = Field(ge=0.0)
@@ -234,14 +226,15 @@ class RewardWeights(_Strict):
         return self
 
 
-class Reward(_Strict):
-    """Red's reward, SPEC section 6."""
+class Reward(StrictModel):
+    """Red's reward, docs/reading.md §6."""
 
     r0: float = Field(100.0, ge=0.0)
     near: RewardWeights
     far: RewardWeights
     switch_range_m: float = Field(gt=0.0)
     speed_ratio: Literal["own_over_opponent", "literal"] = "own_over_opponent"
+    distance_reading: Literal["closure", "printed"] = "closure"
     episode_return_bounds: tuple[float, float]
 
     @field_validator("episode_return_bounds")
@@ -254,7 +247,7 @@ class Reward(_Strict):
         return value
 
 
-class ObservationScales(_Strict):
+class ObservationScales(StrictModel):
     """Affine maps that put each observed quantity at about [-1, 1]."""
 
     position_scale_m: float = Field(10000.0, gt=0.0)
@@ -265,7 +258,7 @@ class ObservationScales(_Strict):
     altitude_difference_scale_m: float = Field(3000.0, gt=0.0)
 
 
-class Randomization(_Strict):
+class Randomization(StrictModel):
     """Optional uniform perturbation (+- each value) of both initial states at reset."""
 
     enabled: bool = False
@@ -275,7 +268,7 @@ class Randomization(_Strict):
     speed_mps: float = Field(0.0, ge=0.0)
 
 
-class GoalConfig(_Strict):
+class GoalConfig(StrictModel):
     """Desired posture of the goal-conditioned env (HER) and when it counts as reached.
 
     ``None`` fields follow the active weapon zone: desired range in the middle of the zone's
@@ -294,7 +287,7 @@ class GoalConfig(_Strict):
     )
 
 
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """One experiment's initial posture and game rules."""
 
     name: str
@@ -319,69 +312,22 @@ class Scenario(_Strict):
         return np.array([self.red.health, self.blue.health], dtype=np.int64)
 
 
-def _format_validation_error(source: str, error: ValidationError) -> str:
-    lines = [f"{source}: invalid scenario ({error.error_count()} problem(s))"]
-    for item in error.errors(include_url=False):
-        field = ".".join(str(part) for part in item["loc"]) or "<top level>"
-        message = str(item["msg"]).removeprefix("Value error, ")
-        if item["type"] == "extra_forbidden":
-            message = "unknown field (not part of the scenario schema)"
-        elif item["type"] == "missing":
-            message = "required field is missing"
-        got = item.get("input")
-        quiet = item["type"] in ("missing", "extra_forbidden") or isinstance(got, (dict, list))
-        shown = "" if quiet else f" (got {got!r})"
-        lines.append(f"  field '{field}': {message}{shown}")
-    return "\n".join(lines)
-
-
 def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     """Validate a mapping as a :class:`Scenario`; ``source`` names it in error messages."""
-    if not isinstance(data, Mapping):
-        raise ScenarioError(
-            f"{source}: a scenario must be a mapping of fields, got {type(data).__name__}"
-        )
-    try:
-        return Scenario.model_validate(dict(data))
-    except ValidationError as error:
-        raise ScenarioError(_format_validation_error(source, error)) from None
+    return validate(Scenario, data, source, ScenarioError)
 
 
 def list_scenarios() -> list[str]:
     """Names of the scenarios in the config directory (files starting with ``_`` are bases)."""
-    folder = scenarios_dir()
-    if not folder.is_dir():
-        return []
-    return sorted(path.stem for path in folder.glob("*.yaml") if not path.stem.startswith("_"))
+    return available("scenarios")
 
 
 def _resolve(name_or_path: str | os.PathLike[str]) -> Path:
-    text = os.fspath(name_or_path)
-    looks_like_path = (
-        isinstance(name_or_path, os.PathLike)
-        or os.sep in text
-        or "/" in text
-        or text.endswith((".yaml", ".yml"))
-    )
-    if looks_like_path:
-        path = Path(text).expanduser()
-        if not path.is_file():
-            raise ScenarioError(f"{path}: scenario file not found")
-        return path
-    path = scenarios_dir() / f"{text}.yaml"
-    if not path.is_file():
-        raise ScenarioError(
-            f"{path}: no scenario named {text!r}; available: {list_scenarios()} "
-            f"(or pass a path to a .yaml file)"
-        )
-    return path
+    return resolve_config("scenarios", name_or_path, "scenario", ScenarioError)
 
 
 def _read_mapping(path: Path) -> dict[str, Any]:
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise ScenarioError(f"{path}: not valid YAML: {error}") from None
+    data = read_yaml(path, ScenarioError)
     if not isinstance(data, Mapping):
         raise ScenarioError(
             f"{path}: a scenario must be a mapping of fields, got {type(data).__name__}"

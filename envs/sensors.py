@@ -1,4 +1,4 @@
-"""What each aircraft's sensor reports about its opponent (SPEC section 4).
+"""What each aircraft's sensor reports about its opponent (docs/reading.md §4).
 
 Frames arrive at uniform random intervals in ``interval_s`` (the paper's ~5-10 Hz), drawn
 from the round's own random stream. A frame shows the opponent as it was ``latency`` ago
@@ -16,6 +16,7 @@ import math
 import numba
 import numpy as np
 
+from envs.layout import GAMMA, STATE_SIZE, V
 from envs.rng import next_in_range, next_normal
 from envs.scenario import Sensors
 
@@ -57,13 +58,13 @@ def read_frame(
     params: np.ndarray, reported: np.ndarray, rng: np.ndarray, n: int, out: np.ndarray
 ) -> None:
     """Copy the ``reported`` opponent state into ``out``, with noise drawn from round ``n``."""
-    for k in range(7):
+    for k in range(STATE_SIZE):
         out[k] = reported[k]
     if params[SEN_NOISE_ON] != 0.0:
-        for k in range(3):
+        for k in range(V):  # x, y, h
             out[k] += params[SEN_POSITION_STD] * next_normal(rng, n)
-        out[3] += params[SEN_SPEED_STD] * next_normal(rng, n)
-        for k in range(4, 7):
+        out[V] += params[SEN_SPEED_STD] * next_normal(rng, n)
+        for k in range(GAMMA, STATE_SIZE):  # gamma, psi, mu
             out[k] += params[SEN_ANGLE_STD] * next_normal(rng, n)
 
 

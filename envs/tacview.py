@@ -10,7 +10,7 @@ longitude/latitude offsets on a flat earth (a sphere of radius ``EARTH_RADIUS_M`
 at the reference latitude; within the ~50 km of a dogfight the error is below 0.1 %). The
 reference point is written as ``ReferenceLongitude``/``ReferenceLatitude``, so each ``T``
 carries offsets from it, as the format allows. Attitude: the aircraft flies at zero angle of
-attack and sideslip (SPEC §2), so roll, pitch and yaw are the bank, flight-path angle and
+attack and sideslip (docs/reading.md §2), so roll, pitch and yaw are the bank, flight-path angle and
 heading of the state, in degrees. The speed goes out as ``TAS`` (m/s) and the health as
 ``Health`` (kept by Tacview as a custom property).
 
@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +31,7 @@ from typing import NamedTuple
 import numpy as np
 
 from envs.dynamics import GAMMA, MU, PSI, STATE_SIZE, H, V, X, Y
+from envs.files import write_atomic
 
 FILE_TYPE = "text/acmi/tacview"
 FILE_VERSION = "2.2"
@@ -264,20 +264,7 @@ def write_acmi(
         aircraft_type=aircraft_type,
         title=title,
     )
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(
-        dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"
-    )
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
-            stream.write(text)
-        os.chmod(temporary, 0o644)  # mkstemp makes it private; a recording is for sharing
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    return target
+    return write_atomic(path, text)
 
 
 def _split_unescaped(text: str, separator: str) -> list[str]:

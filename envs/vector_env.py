@@ -20,9 +20,15 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from envs.dogfight_env import N_ACTIONS, draw_round_seed, observation_space, resolve_scenario
+from envs.dogfight_env import (
+    draw_round_seed,
+    observation_space,
+    resolve_aircraft,
+    resolve_scenario,
+)
 from envs.goal_env import GoalReward, goal_observation_space
-from envs.info import BLUE, RED, batch_reset_info, batch_step_info, overwrite_rows
+from envs.info import batch_reset_info, batch_step_info, overwrite_rows
+from envs.layout import BLUE, N_ACTIONS, RED
 
 
 def per_round_seeds(seed: int | Sequence[int] | None, n: int) -> list[int | None]:
@@ -53,6 +59,7 @@ class DogfightVectorEnv(VectorEnv):
         opponent: Any = "expert",
         backend: str = "numba",
         render_mode: str | None = None,
+        aircraft: Any = None,
     ) -> None:
         from envs.core import DogfightCore
         from envs.experts import make_opponent
@@ -65,7 +72,8 @@ class DogfightVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.scenario = resolve_scenario(scenario)
-        self.core = DogfightCore(self.scenario, n_rounds=self.num_envs, backend=backend)
+        self.core = DogfightCore(self.scenario, n_rounds=self.num_envs,
+                                 backend=backend, aircraft=resolve_aircraft(aircraft))
         self.opponent = make_opponent(opponent, self.num_envs, seed=0)
         self.single_observation_space = observation_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

@@ -2,7 +2,7 @@
 # open. Every entry of `hyperparams` is a constructor argument of the algorithm's class
 # (`algos.build(name, env, minimax=..., **hyperparams)`), checked when this file is loaded.
 #
-# INTERPRETATION (SPEC section 8): Table 3 has lost its row labels. Rows 1-2 alone set
+# INTERPRETATION (docs/reading.md §8): Table 3 has lost its row labels. Rows 1-2 alone set
 # "Timestep 100" (the LSTM sequence length), so the rows are read in the order
 # LSTM-DQN-HER, LSTM-DQN, DQN, DDQN, Dueling DQN. Columns: alpha = learning_rate,
 # gamma = gamma, "epsilon-greedy 0.99" = exploration_initial_eps, tau = soft target update
@@ -29,7 +29,7 @@ defaults:
 
 algorithms:
   lstm_dqn_her:                   # Table 3, row 1
-    env_id: TZSG3D-Goal-v0        # observation || goal (SPEC section 8)
+    env_id: TZSG3D-Goal-v0        # observation || goal (docs/reading.md §8)
     # INTERPRETATION: the paper's method (Algorithm 2) is the minimax head on LSTM-DQN-HER;
     # the control experiment's four algorithms are the plain ones. `--set minimax=true`
     # puts the head on any of them.
@@ -52,7 +52,7 @@ algorithms:
       train_freq: 200
       burn_in: 0                  # the paper: zero initial state, no burn-in
       initial_state: zero
-      # SPEC section 8: "future" relabelling, k goals per stored sequence.
+      # docs/reading.md §8: "future" relabelling, k goals per stored sequence.
       goal_selection_strategy: future
       n_sampled_goal: 4
   lstm_dqn:                       # Table 3, row 2

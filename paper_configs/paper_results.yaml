@@ -1,4 +1,4 @@
-# The paper's claims (SPEC section 9) as numbers, to set beside ours in REPORT.md.
+# The paper's claims (docs/reading.md §9) as numbers, to set beside ours in REPORT.md.
 # Values are read off the text and the figures of the paper; `source` says where.
 win_rate_vs_expert:             # fraction of rounds won against the expert, posture 9c
   dqn: 0.40

@@ -13,7 +13,7 @@ quick:
   seeds: [0, 1, 2]
   evaluation_rounds: 100
 paper:
-  description: the paper's scale, about 1000 episodes of up to 300 decisions per run (SPEC section 9)
+  description: the paper's scale, about 1000 episodes of up to 300 decisions per run (docs/reading.md §9)
   timesteps: null
   seeds: [0, 1, 2, 3, 4]        # the paper does not give its number of seeds
   evaluation_rounds: 100

@@ -67,5 +67,5 @@ lstm_dqn_her:
   lstm_hidden_size: {type: categorical, choices: [64, 128, 256]}
   exploration_fraction: {type: float, low: 0.1, high: 0.5}
   exploration_final_eps: {type: float, low: 0.01, high: 0.1, log: true}
-  # Relabelled goals per stored sequence (SPEC section 8 reads k = 4).
+  # Relabelled goals per stored sequence (docs/reading.md §8 reads k = 4).
   n_sampled_goal: {type: int, low: 1, high: 8}

@@ -21,7 +21,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmark.report_file import exclusive_lock
+from envs.files import exclusive_lock
 
 URL_ENV = "TZSG3D_TEST_POSTGRES_URL"
 DEBIAN_LIB_ROOT = Path("/usr/lib/postgresql")

@@ -23,7 +23,7 @@ from benchmark.configs import (
 )
 from envs.scenario import config_dir
 
-# The paper's Table 3 under SPEC section 8's row reading: (alpha, gamma, eps0, tau, batch).
+# The paper's Table 3 under docs/reading.md §8's row reading: (alpha, gamma, eps0, tau, batch).
 TABLE_3 = {
     "lstm_dqn_her": (0.001, 0.9, 0.99, 0.005, 512),
     "lstm_dqn": (0.001, 0.9, 0.99, 0.005, 512),
@@ -114,6 +114,28 @@ def test_unknown_hyperparameter_override_names_allowed_ones() -> None:
                     parse_overrides(["timesteps=-5"]))
 
 
+def test_ill_typed_overrides_fail_in_one_line_before_training(
+        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from benchmark.cli import main
+
+    hyperparams, experiment = load_hyperparams(), load_experiment("fig11")
+    assert isinstance(experiment, Experiment)
+    cases = {"learning_rate=abc": r"--set learning_rate='abc': expected float \| Callable",
+             "batch_size=0.5": r"--set batch_size=0.5: expected int",
+             "train_freq=often": r"--set train_freq='often': expected int \| tuple\[int, str\]"}
+    for text, pattern in cases.items():
+        for algo in ("dqn", "lstm_dqn_her"):
+            with pytest.raises(ConfigError, match=pattern):
+                resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
+                            hyperparams, parse_overrides([text]))
+    runs = tmp_path / "runs"
+    assert main(["train", "dqn", "--profile", "smoke", "--runs", str(runs),
+                 "--set", "learning_rate=abc"]) == 2
+    out = capsys.readouterr().out.strip()
+    assert out.count("\n") == 0 and "learning_rate='abc': expected float" in out
+    assert not runs.exists()
+
+
 def test_unknown_key_names_file_field_and_allowed(tmp_path: Path) -> None:
     data = _shipped("experiments/fig11.yaml")
     data["evaluation"]["round"] = 100
@@ -146,7 +168,7 @@ def test_unknown_scenario(tmp_path: Path) -> None:
 
 
 def test_missing_files_and_names(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="config file not found"):
+    with pytest.raises(ConfigError, match=r"absent\.yaml: experiment file not found"):
         load_experiment(tmp_path / "absent.yaml")
     with pytest.raises(ConfigError, match=r"no experiment named 'fig99'; available: fig10"):
         load_experiment("fig99")

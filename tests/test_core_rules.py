@@ -245,3 +245,28 @@ def test_episode_returns_normalise_with_the_config_bounds() -> None:
         np.array([bounds[0], 0.0, bounds[1], 2 * bounds[1]]), bounds
     )
     np.testing.assert_allclose(normalised, [0.0, 0.5, 1.0, 1.5])  # outside stays outside
+
+
+@pytest.mark.parametrize("reading", ["closure", "printed"])
+def test_distance_reward_reads_eq13_as_configured(reading: str) -> None:
+    red = aircraft(0, 0, 5000, NORTH, speed=300)
+    blue = aircraft(1500, 400, 5200, math.radians(45), 250)
+    core = core_in(red, blue, **{"reward.distance_reading": reading})
+    range_before = relative_geometry(np.array(red), np.array(blue))[0]
+    result = fly_steady(core, 1)[0]
+    range_after = relative_geometry(*core.state[0])[0]
+    closure, covered = range_before - range_after, 300.0 * 1.0
+    expected = closure / covered if reading == "closure" else covered / closure
+    assert result.terms["r_d"][0] == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_a_target_in_the_cone_outside_the_range_interval_is_not_hit(backend: str) -> None:
+    # ATA 0 throughout (same heading and speed), held for 5 dwell periods.
+    beyond = core_in(aircraft(0, 0, 5000, NORTH), aircraft(1100, 0, 5000, NORTH), backend)
+    assert not any(r.hits[0].any() for r in fly_steady(beyond, 5))
+    inside = core_in(aircraft(0, 0, 5000, NORTH), aircraft(990, 0, 5000, NORTH), backend)
+    assert fly_steady(inside, 1)[0].hits[0].tolist() == [1, 0]
+    too_close = core_in(aircraft(0, 0, 5000, NORTH), aircraft(500, 0, 5000, NORTH), backend,
+                        **{"weapon_zone.variants.calibrated.min_range_m": 600.0})
+    assert not any(r.hits[0].any() for r in fly_steady(too_close, 5))

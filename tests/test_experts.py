@@ -13,8 +13,7 @@ from envs.dynamics import GAMMA, MU, PSI
 from envs.experts import EXPERT_NAMES, ExpertOpponent, make_opponent
 from envs.experts import tuning as tn
 from envs.experts.policies import recovery_altitude
-
-RED, BLUE = 0, 1
+from envs.layout import BLUE, RED
 
 
 def _state(x: float, y: float, h: float, heading_deg: float, v: float = 300.0,

@@ -58,8 +58,7 @@ def test_import_registers_ids_and_make_builds_the_env() -> None:
     assert envs.GOAL_ENV_ID in gym.registry
 
 
-def test_info_names_follow_the_core() -> None:
-    assert REWARD_TERMS == DogfightCore.REWARD_TERMS
+def test_outcome_names_are_each_sides_view() -> None:
     assert OUTCOME_NAMES[0].tolist() == ["ongoing", "win", "loss", "draw"]
     assert OUTCOME_NAMES[1].tolist() == ["ongoing", "loss", "win", "draw"]
 

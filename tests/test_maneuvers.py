@@ -1,4 +1,4 @@
-"""The 7 manoeuvres (SPEC §3) and the aircraft limits they saturate (SPEC §2)."""
+"""The 7 manoeuvres (docs/reading.md §3) and the aircraft limits they saturate (§2)."""
 
 from __future__ import annotations
 
@@ -64,8 +64,10 @@ def test_default_limits_and_array_layout():
 def test_bad_aircraft_config_errors_name_file_field_and_allowed(tmp_path: Path):
     good = LIMITS.model_dump()
     cases = {
-        "typo.yaml": ({**good, "nzmax": 9.0}, "unknown field 'nzmax'; allowed fields: name"),
-        "missing.yaml": ({k: v for k, v in good.items() if k != "v_max"}, "'v_max' is missing"),
+        "typo.yaml": ({**good, "nzmax": 9.0},
+                      "field 'nzmax': unknown field; allowed here: bank_hold, hard_deck_m"),
+        "missing.yaml": ({k: v for k, v in good.items() if k != "v_max"},
+                         "field 'v_max': required field is missing"),
         "range.yaml": ({**good, "v_min": 500.0}, "v_min (500.0) must be below v_max"),
         "type.yaml": ({**good, "nz_max": "lots"}, "field 'nz_max'"),
         "sign.yaml": ({**good, "nz_min": 2.0}, "field 'nz_min'"),
@@ -84,7 +86,7 @@ def test_bad_aircraft_config_errors_name_file_field_and_allowed(tmp_path: Path):
 
 
 def test_names_cover_the_action_space():
-    assert len(MANEUVER_NAMES) == N_MANEUVERS == 7
+    assert len(MANEUVER_NAMES) == N_MANEUVERS == 7  # the paper's Fig. 4
     assert tuple(range(7)) == (STEADY, NZ_MAX, NZ_MIN, NX_MAX, NX_MIN, ROLL_RIGHT, ROLL_LEFT)
 
 

@@ -21,7 +21,7 @@ from algos.minimax import (
     split_joint_index,
 )
 
-TOL = 1e-3  # of each game's payoff range (SPEC §8 and the solver's contract)
+TOL = 1e-3  # of each game's payoff range (docs/reading.md §8 and the solver's contract)
 
 
 def highs_values(games: np.ndarray) -> np.ndarray:

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
-
-from benchmark.report_file import update_section, write_atomic
+from benchmark.report_file import update_section
 
 
 def test_sections_are_replaced_in_place_and_others_kept(tmp_path: Path) -> None:
@@ -28,19 +26,3 @@ def test_text_outside_the_sections_survives(tmp_path: Path) -> None:
     update_section(report, "perf env", "figures 2", title="ignored")
     text = report.read_text()
     assert "Hand-written preface." in text and "figures 2" in text and "ignored" not in text
-
-
-def test_a_failed_write_leaves_the_old_file(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    report = tmp_path / "report.md"
-    write_atomic(report, "complete old report\n")
-
-    def broken_replace(*_: object) -> None:
-        raise OSError("disk full")
-
-    monkeypatch.setattr("benchmark.report_file.os.replace", broken_replace)
-    with pytest.raises(OSError):
-        write_atomic(report, "half")
-    assert report.read_text() == "complete old report\n"
-    assert [p.name for p in tmp_path.iterdir()] == ["report.md"]  # no temporary left behind

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -129,3 +131,44 @@ def test_killed_reproduce_resumes_to_the_same_results(
 def test_stored_run_with_another_config_is_refused(smoke: tuple[Path, Path, str]) -> None:
     with pytest.raises(ConfigError, match=r"different config \(differs in: .*hyperparams"):
         plan_runs(["fig11"], "smoke", [0], smoke[0], {"learning_rate": 0.5})
+
+
+def test_a_flipped_game_rule_trains_beside_the_old_runs_and_the_report_never_mixes(
+        smoke: tuple[Path, Path, str], tmp_path: Path) -> None:
+    """`--set scenario.weapon_zone.active=literal` and the same flip in a copied config
+    directory are one new set of runs beside the shipped ones; the report's tables are
+    unchanged by them."""
+    runs, out, _ = smoke
+    mine = tmp_path / "runs"
+    shutil.copytree(runs, mine)
+    small = ["--set", "timesteps=600", "--set", "evaluation.rounds=4", "--no-report"]
+    flip = ["--set", "scenario.weapon_zone.active=literal"]
+    done = subprocess.run(_bench("reproduce", "fig11", "--profile", "smoke", "--runs",
+                                 str(mine), *small, *flip),
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert "5 runs (0 already finished)" in done.stdout
+    labels = sorted(p.name for p in (mine / "fig11" / "dqn").iterdir())
+    assert labels[0] == "fig9c" and re.fullmatch(r"fig9c-[0-9a-f]{8}", labels[1])
+    assert len(labels) == 2
+    stored = json.loads((mine / "fig11" / "dqn" / labels[1] / "seed_0" / "config.json")
+                        .read_text())
+    assert stored["game"]["scenario"]["weapon_zone"]["active"] == "literal"
+
+    configs = tmp_path / "configs"
+    shutil.copytree(Path(__file__).resolve().parents[1] / "paper_configs", configs)
+    rules = configs / "scenarios" / "_game_rules.yaml"
+    rules.write_text(rules.read_text().replace("active: calibrated", "active: literal", 1))
+    done = subprocess.run(_bench("reproduce", "fig11", "--profile", "smoke", "--runs",
+                                 str(mine), *small),
+                          capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "TZSG3D_CONFIG_DIR": str(configs)})
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert "5 runs (5 already finished)" in done.stdout  # the same game as the --set flip
+
+    report = tmp_path / "report"
+    done = subprocess.run(_bench("report", "--runs", str(mine), "--out", str(report)),
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    for table in ("win_rates.csv", "convergence.csv", "probability_of_improvement.csv"):
+        assert (report / "tables" / table).read_text() == (out / "tables" / table).read_text()

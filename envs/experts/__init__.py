@@ -1,4 +1,4 @@
-"""Expert opponents: state machines over the 7 manoeuvres (SPEC §7), numba, batched.
+"""Expert opponents: state machines over the 7 manoeuvres (docs/reading.md §7), numba, batched.
 
 `make_opponent(name_or_callable, n_rounds, seed)` builds one; `EXPERT_NAMES` lists the
 built-in ones: ``expert`` (all-round: neutral / offensive / defensive / floor recovery,

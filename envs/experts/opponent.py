@@ -16,6 +16,7 @@ import numpy as np
 from envs import rng
 from envs.experts import policies
 from envs.experts.tuning import NEUTRAL, ExpertTuning
+from envs.layout import N_ACTIONS
 
 EXPERT_NAMES: tuple[str, ...] = ("expert", "pursuit", "evade", "straight", "random")
 _KINDS: dict[str, int] = {
@@ -170,10 +171,10 @@ class CallableOpponent:
         out = np.empty(obs.shape[0], dtype=np.int64)
         for i in range(obs.shape[0]):
             a = int(self.fn(obs[i]))
-            if not 0 <= a < policies.N_ACTIONS:
+            if not 0 <= a < N_ACTIONS:
                 raise ValueError(
                     f"opponent callable {getattr(self.fn, '__name__', self.fn)!r} returned "
-                    f"action {a}; allowed: 0..{policies.N_ACTIONS - 1}"
+                    f"action {a}; allowed: 0..{N_ACTIONS - 1}"
                 )
             out[i] = a
         return out

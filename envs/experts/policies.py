@@ -19,21 +19,9 @@ import sys
 import numba as nb
 import numpy as np
 
-from envs import aircraft, dynamics, geometry, maneuvers, rng
+from envs import aircraft, dynamics, geometry, layout, maneuvers, rng
 from envs.aircraft import LIM_HARD_DECK, LIM_NZ_MAX, LIM_P_MAX
-from envs.dynamics import (
-    FRAME_SIZE,
-    GAMMA,
-    MU,
-    PSI,
-    G,
-    H,
-    V,
-    X,
-    Y,
-    angles_from_frame,
-    frame_from_angles,
-)
+from envs.dynamics import FRAME_SIZE, G, angles_from_frame, frame_from_angles
 from envs.experts import geometry3d
 from envs.experts import tuning as tn
 from envs.experts.geometry3d import (
@@ -42,16 +30,16 @@ from envs.experts.geometry3d import (
 )
 from envs.geometry import angle_between
 from envs.kernel_cache import refresh_stale_caches
+from envs.layout import GAMMA, MU, N_ACTIONS, PSI, STATE_SIZE, STEADY, H, V, X, Y
 from envs.maneuvers import frame_law_step, maneuver_setpoints
 from envs.rng import next_uniform
 
 # expert kinds (index into EXPERT_NAMES)
 STRAIGHT, RANDOM, PURSUIT_KIND, EVADE_KIND, EXPERT_KIND = range(5)
-N_ACTIONS = 7
 # best_action's scratch: predicted state, its frame, own frame, the opponent's direction and
 # position (no allocation per decision)
-SCRATCH_FRAME = 7
-SCRATCH_OWN_FRAME = SCRATCH_FRAME + 9
+SCRATCH_FRAME = STATE_SIZE
+SCRATCH_OWN_FRAME = SCRATCH_FRAME + FRAME_SIZE
 SCRATCH_OPP = SCRATCH_OWN_FRAME + 9
 SCRATCH_SIZE = SCRATCH_OPP + 6
 
@@ -281,11 +269,11 @@ def decide_batch(
     scratch = np.empty(SCRATCH_SIZE)
     for i in range(own.shape[0]):
         if kind == STRAIGHT:
-            out[i] = 0
+            out[i] = STEADY
         elif kind == RANDOM:
             out[i] = min(int(next_uniform(rng_state, i) * N_ACTIONS), N_ACTIONS - 1)
         elif not (np.isfinite(own[i, X]) and np.isfinite(opp[i, X]) and np.isfinite(opp[i, V])):
-            out[i] = 0
+            out[i] = STEADY
         else:
             mode = next_mode(kind, modes[i], own[i], opp[i], params, limits)
             modes[i] = mode
@@ -297,5 +285,5 @@ def decide_batch(
 refresh_stale_caches(
     "experts",
     (sys.modules[__name__],),
-    (sys.modules[__name__], geometry3d, tn, dynamics, maneuvers, geometry, rng, aircraft),
+    (sys.modules[__name__], geometry3d, tn, dynamics, maneuvers, geometry, rng, aircraft, layout),
 )

@@ -6,7 +6,7 @@ description: training curves from postures 9a and 9b (paper Fig. 10)
 algorithms: [dqn, ddqn, dueling_dqn, lstm_dqn, lstm_dqn_her]
 scenarios: [fig9a, fig9b]
 training_opponent: expert
-timesteps: 300000               # SPEC section 9: ~1000 episodes of up to 300 decisions
+timesteps: 300000               # docs/reading.md §9: ~1000 episodes of up to 300 decisions
 checkpoint_every: 1000
 evaluation:
   opponents: [expert]

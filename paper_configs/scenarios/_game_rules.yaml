@@ -1,7 +1,7 @@
 # Game rules shared by the paper's three initial postures (fig9a/b/c.yaml extend this file
 # through `base:`), so that an interpretation flipped here applies to every experiment.
 # Values marked INTERPRETATION are our reading of an incomplete or OCR-damaged paper (see
-# SPEC.md). This file is not a scenario by itself: it has no initial states.
+# docs/reading.md). This file is not a scenario by itself: it has no initial states.
 aircraft: default   # paper_configs/aircraft/default.yaml
 
 timing:
@@ -16,7 +16,7 @@ escape_range_m: 10000.0
 
 weapon_zone:
   # INTERPRETATION: which zone decides hits. `literal` is Eq. (11) as printed (R = 1 km,
-  # ATA < 2 deg; the OCR-damaged extra terms on phi and beta are dropped). SPEC section 5
+  # ATA < 2 deg; the OCR-damaged extra terms on phi and beta are dropped). docs/reading.md §5
   # asks for a calibrated zone when expert-vs-expert play under the literal one ends in a
   # kill in fewer than 20 % of 100 rounds; the measured rates belong in
   # `measured_kill_rates` below and justify the choice of `active`.
@@ -30,7 +30,7 @@ weapon_zone:
       note: Eq. (11) as printed
     calibrated:
       range_m: 1000.0
-      cone_deg: 15.0      # INTERPRETATION: within the 10-20 deg band SPEC section 5 allows
+      cone_deg: 15.0      # INTERPRETATION: within the 10-20 deg band docs/reading.md §5 allows
       dwell_s: 1.0        # the target must be held for one decision period
       cooldown_s: 1.0     # then the gun is cold for one second before a new dwell starts
       note: calibrated cone, see measured_kill_rates
@@ -38,7 +38,7 @@ weapon_zone:
   # fig9a, fig9b, fig9c, pooled (300 rounds). Per posture: literal 0.14 / 0.21 / 0.14,
   # calibrated 0.90 / 0.94 / 0.88. The literal zone kills in fewer than 20 % of the pooled
   # rounds (and of fig9c's, the win-rate experiment's start), so `active` stays `calibrated`
-  # (SPEC section 5). Other match-ups and the regenerating command: reports/experts.md
+  # (docs/reading.md §5). Other match-ups and the regenerating command: reports/experts.md
   # (`bench play --report reports/experts.md --rounds 100 --seed 0`).
   measured_kill_rates:
     literal:
@@ -77,6 +77,12 @@ reward:
   # INTERPRETATION: Eq. (14) prints v_b / v_r, which pays red for a faster opponent; the
   # default uses red's own speed over the opponent's. `literal` restores the printed ratio.
   speed_ratio: own_over_opponent
+  # INTERPRETATION: Eq. (13) prints r_d as (v_r dt) / (d_t - d_{t+1}), which is unbounded
+  # when the range holds and rewards opening the range slowly as much as closing it fast.
+  # The default reads it as the closure over the decision normalised by the distance red
+  # covers, (d_t - d_{t+1}) / (v_r dt), in [-2, 2]. `printed` restores the printed fraction
+  # (0 on a decision where the range does not change).
+  distance_reading: closure
   # Fixed bounds for Fig. 10's normalised episodic return, (R - low) / (high - low), so that
   # numbers stay comparable between runs. INTERPRETATION: +-(r0 + 300 decisions x ~3), the
   # size of the largest returns the terms allow (r_blood reaches +-2 while a round goes on).
@@ -91,7 +97,7 @@ observation:
   speed_scale_mps: 185.0
   altitude_difference_scale_m: 3000.0
 
-# Desired posture of TZSG3D-Goal-v0 (hindsight relabelling, SPEC section 8), as
+# Desired posture of TZSG3D-Goal-v0 (hindsight relabelling, docs/reading.md §8), as
 # (range, ATA, AA). Empty (null) fields follow the active weapon zone: desired range in the
 # middle of the zone's range interval, range tolerance its half-width, ATA tolerance its cone.
 goal:
@@ -100,7 +106,7 @@ goal:
   aa_deg: 0.0                # on its tail
   range_tolerance_m: null
   ata_tolerance_deg: null
-  # INTERPRETATION: SPEC says only "AA small"; 60 deg keeps the goal well aft of the
+  # INTERPRETATION: the paper gives no AA tolerance; 60 deg keeps the goal well aft of the
   # target's wing line (not abeam).
   aa_tolerance_deg: 60.0
   # INTERPRETATION: the paper gives no goal reward; reaching the goal adds this to the
