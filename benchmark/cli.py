@@ -1,8 +1,9 @@
 """Entry point of the `bench` command.
 
-Each subcommand lives in its own module exposing ``add_arguments(parser)`` and
-``run(args) -> int``; this file only wires them together. Only the module of the
-subcommand being run is imported, so that ``bench --help`` stays fast.
+Each subcommand lives in its own module of :mod:`benchmark.commands`, exposing
+``add_arguments(parser)`` and ``run(args) -> int``; this file only wires them together.
+Only the module of the subcommand being run is imported, so that ``bench --help`` imports
+none of torch, SB3 or numba.
 """
 
 from __future__ import annotations
@@ -12,18 +13,19 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+PACKAGE = "benchmark.commands"
 # subcommand path -> (module, one-line help)
 COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
-    ("play",): ("benchmark.play", "play rounds between two policies and print the score"),
-    ("train",): ("benchmark.train", "train one run of one algorithm from one posture"),
-    ("evaluate",): ("benchmark.evaluate", "play each checkpoint of a run against the experts"),
-    ("reproduce",): ("benchmark.reproduce", "re-run the paper's experiments and write the report"),
-    ("report",): ("benchmark.report", "rebuild figures, tables and REPORT.md from stored runs"),
-    ("check",): ("benchmark.check", "compare a fixed-seed run's metrics with the reference"),
-    ("tune",): ("benchmark.tune", "optuna study over an algorithm's search space"),
-    ("perf", "env"): ("benchmark.perf_env", "environment throughput against the reference"),
-    ("perf", "algos"): ("benchmark.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
-    ("perf", "reproduce"): ("benchmark.perf_reproduce",
+    ("play",): (f"{PACKAGE}.play", "play rounds between two policies and print the score"),
+    ("train",): (f"{PACKAGE}.train", "train one run of one algorithm from one posture"),
+    ("evaluate",): (f"{PACKAGE}.evaluate", "play each checkpoint of a run against the experts"),
+    ("reproduce",): (f"{PACKAGE}.reproduce", "re-run the paper's experiments and write the report"),
+    ("report",): (f"{PACKAGE}.report", "rebuild figures, tables and REPORT.md from stored runs"),
+    ("check",): (f"{PACKAGE}.check", "compare a fixed-seed run's metrics with the reference"),
+    ("tune",): (f"{PACKAGE}.tune", "optuna study over an algorithm's search space"),
+    ("perf", "env"): (f"{PACKAGE}.perf_env", "environment throughput against the reference"),
+    ("perf", "algos"): (f"{PACKAGE}.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
+    ("perf", "reproduce"): (f"{PACKAGE}.perf_reproduce",
                             "where a bench reproduce profile's wall time goes"),
 }
 

@@ -36,12 +36,16 @@ class StrictModel(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+SHIPPED_CONFIG_DIR = Path(__file__).resolve().parent.parent / "paper_configs"
+"""The repository's own ``paper_configs`` (what ``$TZSG3D_CONFIG_DIR`` replaces)."""
+
+
 def config_dir() -> Path:
     """The ``paper_configs`` directory (``$TZSG3D_CONFIG_DIR`` overrides the repository's)."""
     override = os.environ.get(CONFIG_DIR_ENV)
     if override:
         return Path(override).expanduser()
-    return Path(__file__).resolve().parent.parent / "paper_configs"
+    return SHIPPED_CONFIG_DIR
 
 
 class _Loader(yaml.SafeLoader):

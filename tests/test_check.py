@@ -11,7 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from benchmark.check import (
+from benchmark.cli import main
+from benchmark.experiments.machine import installed_packages, packages_digest
+from benchmark.regression.reference import (
     DEFAULT_BANDS,
     CheckError,
     HistoryEntry,
@@ -27,8 +29,6 @@ from benchmark.check import (
     updated_reference,
     within_band,
 )
-from benchmark.cli import main
-from benchmark.machine import installed_packages, packages_digest
 
 pytestmark = pytest.mark.xdist_group("check")
 

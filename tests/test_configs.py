@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from benchmark.configs import (
+from benchmark.experiments.configs import (
     ALGORITHM_ORDER,
     ConfigError,
     DerivedExperiment,

@@ -19,8 +19,9 @@ import pytest
 
 import algos
 import envs  # noqa: F401  (registers the gymnasium ids)
-from benchmark import evaluate
-from benchmark.runs import RunPaths, load_model, read_json, write_json_atomic
+from benchmark.commands import evaluate as evaluate_command
+from benchmark.experiments import evaluation as evaluate
+from benchmark.experiments.runs import RunPaths, load_model, read_json, write_json_atomic
 
 ROUNDS = 8
 SCENARIO = "fig9a"
@@ -247,8 +248,8 @@ def test_eval_done_waits_for_a_finished_run(runs: dict[str, RunPaths], tmp_path:
 
 def _cli(*argv: str) -> int:
     parser = argparse.ArgumentParser(prog="bench evaluate")
-    evaluate.add_arguments(parser)
-    return evaluate.run(parser.parse_args(list(argv)))
+    evaluate_command.add_arguments(parser)
+    return evaluate_command.run(parser.parse_args(list(argv)))
 
 
 def test_cli_rejects_bad_paths_and_opponents(runs: dict[str, RunPaths], tmp_path: Path,

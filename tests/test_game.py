@@ -11,16 +11,22 @@ from pathlib import Path
 
 import pytest
 
-from benchmark.configs import ConfigError, load_experiment, load_hyperparams, load_profile
-from benchmark.configs import resolve_run as _resolve_run
-from benchmark.game import (
+from benchmark.commands.train import resolve_from_args
+from benchmark.experiments.configs import (
+    ConfigError,
+    load_experiment,
+    load_hyperparams,
+    load_profile,
+)
+from benchmark.experiments.configs import resolve_run as _resolve_run
+from benchmark.experiments.game import (
     GameError,
     game_from_config,
     resolve_game,
     shipped_game,
 )
-from benchmark.runs import RunPaths, make_env, write_json_atomic
-from benchmark.train import check_stored_config, resolve_from_args
+from benchmark.experiments.runs import RunPaths, make_env, write_json_atomic
+from benchmark.experiments.training import check_stored_config
 from envs.scenario import CONFIG_DIR_ENV
 
 REPO = Path(__file__).resolve().parents[1]

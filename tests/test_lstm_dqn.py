@@ -265,7 +265,7 @@ def test_bad_arguments_are_named(kwargs: dict, message: str) -> None:
 def test_recurrent_benchmark_rows() -> None:
     import argparse
 
-    from benchmark import perf_recurrent
+    from benchmark.perf import recurrent as perf_recurrent
 
     args = argparse.Namespace(lstm_batch=4, lstm_sequence=3, lstm_repeats=1, device="cpu")
     rows = perf_recurrent.measure(args)

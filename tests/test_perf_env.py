@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from benchmark import perf_env
 from benchmark.cli import main
+from benchmark.commands import perf_env as perf_env_command
+from benchmark.perf import env as perf_env
 
 
 def test_bench_perf_env_writes_both_settings_beside_the_reference(tmp_path: Path) -> None:
@@ -32,6 +33,6 @@ def test_budget_stops_on_decisions_or_time() -> None:
 
 def test_bad_sizes_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
     parser = argparse.ArgumentParser()
-    perf_env.add_arguments(parser)
-    assert perf_env.run(parser.parse_args(["--rounds", "0"])) == 2
+    perf_env_command.add_arguments(parser)
+    assert perf_env_command.run(parser.parse_args(["--rounds", "0"])) == 2
     assert "--rounds" in capsys.readouterr().err

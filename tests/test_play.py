@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from benchmark.cli import main
-from benchmark.play import play_match
+from benchmark.matches.play import play_match
 from envs.outcomes import REASON_KILL
 from envs.tacview import read_acmi, round_record_from_acmi
 

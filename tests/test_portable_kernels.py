@@ -6,7 +6,11 @@ import os
 
 import pytest
 
-from benchmark.portable_kernels import PORTABLE_KERNELS, kernel_settings, portable_kernels
+from benchmark.experiments.portable_kernels import (
+    PORTABLE_KERNELS,
+    kernel_settings,
+    portable_kernels,
+)
 
 
 def test_set_for_the_block_and_restored_after(monkeypatch: pytest.MonkeyPatch) -> None:

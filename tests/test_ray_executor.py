@@ -22,16 +22,16 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from benchmark.portable_kernels import PORTABLE_KERNELS
-from benchmark.ray_executor import (
+from benchmark.experiments.planning import PlannedRun, plan_runs
+from benchmark.experiments.portable_kernels import PORTABLE_KERNELS
+from benchmark.experiments.ray_executor import (
     ExecutorError,
     check_ray_arguments,
     execute_on_ray,
     pack_run_directory,
     unpack_run_directory,
 )
-from benchmark.reproduce import PlannedRun, plan_runs
-from benchmark.runs import RunPaths, write_json_atomic
+from benchmark.experiments.runs import RunPaths, write_json_atomic
 
 pytestmark = pytest.mark.xdist_group("ray")
 
@@ -226,7 +226,7 @@ def test_progress_reaches_the_driver_and_a_failed_run_does_not_stop_the_others(
 # What a driver without the cluster's token runs: the error execute_on_ray raises, as JSON.
 _CONNECT = """
 import json, sys
-from benchmark.ray_executor import ExecutorError, execute_on_ray
+from benchmark.experiments.ray_executor import ExecutorError, execute_on_ray
 try:
     execute_on_ray([], 1, sys.argv[1], print, print)
 except ExecutorError as error:

@@ -29,10 +29,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark import report, tables
-from benchmark.figures import plot_fig10
-from benchmark.results import load_results
-from benchmark.runs import EPISODE_COLUMNS, RunPaths, step_name
+from benchmark.commands import report as report_command
+from benchmark.experiments.runs import EPISODE_COLUMNS, RunPaths, step_name
+from benchmark.reporting import report, tables
+from benchmark.reporting.figures import plot_fig10
+from benchmark.reporting.results import load_results
 
 OPPONENTS = ("expert", "pursuit", "evade", "straight", "random")
 PAPER = types.SimpleNamespace(
@@ -134,7 +135,7 @@ def make_runs(root: Path) -> Path:
 
 
 def _fake_trajectories(monkeypatch: pytest.MonkeyPatch, calls: list) -> None:
-    module = types.ModuleType("benchmark.trajectories")
+    module = types.ModuleType("benchmark.reporting.trajectories")
 
     def write_fig12(runs_root: Path, out: Path) -> list[dict]:
         calls.append((Path(runs_root), Path(out)))
@@ -153,7 +154,7 @@ def _fake_trajectories(monkeypatch: pytest.MonkeyPatch, calls: list) -> None:
         return entries
 
     module.write_fig12 = write_fig12  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "benchmark.trajectories", module)
+    monkeypatch.setitem(sys.modules, "benchmark.reporting.trajectories", module)
 
 
 @pytest.fixture(scope="module")
@@ -303,8 +304,8 @@ def test_report_header_links_and_missing_parts(built: tuple[Path, list], runs: P
 
 
 def test_report_of_nothing_says_missing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "benchmark.trajectories",
-                        types.ModuleType("benchmark.trajectories"))
+    monkeypatch.setitem(sys.modules, "benchmark.reporting.trajectories",
+                        types.ModuleType("benchmark.reporting.trajectories"))
     path = report.build_report(tmp_path / "runs", tmp_path / "out", paper=PAPER)
     text = path.read_text(encoding="utf-8")
     assert "No runs were found." in text
@@ -317,8 +318,8 @@ def test_report_of_nothing_says_missing(tmp_path: Path, monkeypatch: pytest.Monk
 
 def test_fig12_is_skipped_with_a_note_while_its_module_lacks_it(
         runs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "benchmark.trajectories",
-                        types.ModuleType("benchmark.trajectories"))
+    monkeypatch.setitem(sys.modules, "benchmark.reporting.trajectories",
+                        types.ModuleType("benchmark.reporting.trajectories"))
     monkeypatch.setattr(report, "plot_fig11_panel", lambda *a: None)
     monkeypatch.setattr(report, "plot_fig10", lambda *a: None)
     text = report.build_report(runs, tmp_path, paper=PAPER).read_text(encoding="utf-8")
@@ -330,12 +331,12 @@ def test_command_line(runs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     calls: list = []
     _fake_trajectories(monkeypatch, calls)
     seen: list = []
-    monkeypatch.setattr(report, "build_report",
+    monkeypatch.setattr(report_command, "build_report",
                         lambda runs_root, out: seen.append((runs_root, out)) or out / "REPORT.md")
     parser = argparse.ArgumentParser()
-    report.add_arguments(parser)
+    report_command.add_arguments(parser)
     args = parser.parse_args(["--runs", str(runs), "--out", str(tmp_path)])
-    assert report.run(args) == 0
+    assert report_command.run(args) == 0
     assert seen == [(runs, tmp_path)]
     assert "REPORT.md" in capsys.readouterr().out
     defaults = parser.parse_args([])
@@ -365,6 +366,6 @@ def test_paper_values_come_from_the_stored_claims(tmp_path: Path) -> None:
 
 def test_missing_paper_values_are_reported_not_compared(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "benchmark.configs", None)
+    monkeypatch.setitem(sys.modules, "benchmark.experiments.configs", None)
     text = report.build_report(tmp_path / "runs", tmp_path / "out").read_text(encoding="utf-8")
     assert "Not compared: the paper's values could not be loaded (ModuleNotFoundError" in text

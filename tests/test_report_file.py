@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from benchmark.report_file import update_section
+from benchmark.reporting.report_file import update_section
 
 
 def test_sections_are_replaced_in_place_and_others_kept(tmp_path: Path) -> None:

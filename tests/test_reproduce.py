@@ -16,9 +16,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from benchmark.configs import ConfigError
-from benchmark.reproduce import plan_runs
-from benchmark.runs import RunPaths
+from benchmark.experiments.configs import ConfigError
+from benchmark.experiments.planning import plan_runs
+from benchmark.experiments.runs import RunPaths
 
 pytestmark = pytest.mark.xdist_group("reproduce")
 

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark import stats
+from benchmark.reporting import stats
 
 
 def test_bootstrap_of_constant_data_is_the_constant() -> None:

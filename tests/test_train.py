@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark.configs import (
+from benchmark.experiments.configs import (
     Experiment,
     load_experiment,
     load_hyperparams,
@@ -20,8 +20,8 @@ from benchmark.configs import (
     parse_overrides,
     resolve_run,
 )
-from benchmark.runs import EPISODE_COLUMNS, RunPaths, read_json
-from benchmark.train import train_run
+from benchmark.experiments.runs import EPISODE_COLUMNS, RunPaths, read_json
+from benchmark.experiments.training import train_run
 from envs.info import REWARD_TERMS
 
 TINY = ["timesteps=1200", "checkpoint_every=400", "learning_starts=300", "batch_size=16",

@@ -10,8 +10,9 @@ import pytest
 
 import algos
 import envs  # noqa: F401  (registers the gymnasium ids)
-from benchmark import evaluate, trajectories
-from benchmark.runs import RunPaths, load_model, write_json_atomic
+from benchmark.experiments import evaluation as evaluate
+from benchmark.experiments.runs import RunPaths, load_model, write_json_atomic
+from benchmark.reporting import trajectories
 from envs.tacview import RoundEvent, RoundRecord, read_acmi, round_record_from_acmi
 
 TINY_LSTM = {"learning_starts": 50, "lstm_hidden_size": 16, "fc_before": (16,),

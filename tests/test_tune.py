@@ -16,12 +16,13 @@ import pytest
 import yaml
 from optuna.trial import TrialState
 
-from benchmark import tune
-from benchmark.configs import ALGORITHM_ORDER, ConfigError
-from benchmark.params_file import load_params_file, overrides_by_algorithm
-from benchmark.runs import RunPaths, read_json
-from benchmark.samplers import make_sampler
-from benchmark.search_spaces import (
+from benchmark.commands import tune as tune_command
+from benchmark.experiments.configs import ALGORITHM_ORDER, ConfigError
+from benchmark.experiments.params_file import load_params_file, overrides_by_algorithm
+from benchmark.experiments.runs import RunPaths, read_json
+from benchmark.tuning import study as tune
+from benchmark.tuning.samplers import make_sampler
+from benchmark.tuning.search_spaces import (
     CategoricalDimension,
     FloatDimension,
     IntDimension,
@@ -156,7 +157,7 @@ def test_running_again_carries_on_up_to_trials_and_refuses_other_settings(
 
 def test_best_writes_a_params_file_that_train_and_reproduce_apply(
         sqlite_study: tuple[Path, str, str], tmp_path: Path) -> None:
-    from benchmark.reproduce import plan_runs
+    from benchmark.experiments.planning import plan_runs
 
     runs, storage, _ = sqlite_study
     out = tmp_path / "best.yaml"
@@ -261,7 +262,7 @@ def _tuning(tmp_path: Path, objective: str = "win_rate") -> tune.Tuning:
     args = argparse.Namespace(algo="dqn", scenario="fig9c", experiment=None, profile="smoke",
                               seeds=[0], overrides=[], search_space=None, objective=objective,
                               runs=tmp_path)
-    return tune.resolve_tuning(args, "in-process")
+    return tune_command.resolve_tuning(args, "in-process")
 
 
 def test_failed_and_nan_trials_are_recorded_as_failed_and_the_study_goes_on(

@@ -1,0 +1,27 @@
+"""``bench perf reproduce``: where a reproduction's wall time goes, and the paper's projection."""
+
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from benchmark.perf.reproduce import perf_text, write_perf_section
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--runs", type=Path, default=Path("runs"),
+                        help="root of the runs of one profile (default runs/)")
+    parser.add_argument("--markdown", type=Path, default=None,
+                        help="write the section into this report (e.g. reports/perf.md)")
+
+
+def run(args: argparse.Namespace) -> int:
+    text = perf_text(args.runs)
+    if text is None:
+        print(f"{args.runs}: no finished runs (train_done.json) to measure")
+        return 2
+    print(text)
+    if args.markdown is not None:
+        write_perf_section(args.runs, args.markdown)
+    return 0

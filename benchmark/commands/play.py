@@ -1,0 +1,124 @@
+"""``bench play``: rounds between two policies, their score, and the experts' report."""
+
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from benchmark.matches.play import (
+    SIDE_NAMES,
+    MatchResult,
+    build_report,
+    play_match,
+    resolve_scenario,
+)
+from envs.experts import EXPERT_NAMES
+from envs.files import write_atomic
+from envs.layout import BLUE, RED
+from envs.round_recorder import steps_per_frame
+from envs.scenario import ScenarioError
+from envs.tacview import write_acmi
+
+
+# ---------------------------------------------------------------------------- output
+def render_match(result: MatchResult) -> None:
+    """Print the score as a rich table and a few lines."""
+
+    table = Table(
+        title=(f"{result.scenario}: red {result.red} vs blue {result.blue}, "
+               f"{result.rounds} rounds, seed {result.seed}, "
+               f"weapon zone {result.weapon_zone}")
+    )
+    for column in ("side", "policy", "wins", "losses", "draws", "crashes", "hits scored"):
+        table.add_column(column, justify="left" if column in ("side", "policy") else "right")
+    for side, name in ((RED, result.red), (BLUE, result.blue)):
+        table.add_row(
+            SIDE_NAMES[side], name, str(result.wins(side)), str(result.wins(1 - side)),
+            str(result.draws), str(result.crashes(side)), str(int(result.hits[:, side].sum())),
+        )
+    console = Console()
+    console.print(table)
+    reasons = ", ".join(f"{k} {v}" for k, v in result.reason_counts().items() if v)
+    console.print(
+        f"mean round length {np.mean(result.length_s):.1f} s | kill rate "
+        f"{result.kill_rate:.2f} ({result.kills}/{result.rounds}) | crashes red "
+        f"{result.crashes(RED)}, blue {result.crashes(BLUE)} | end reasons: {reasons} | "
+        f"{result.wall_s:.1f} s wall"
+    )
+
+
+# ---------------------------------------------------------------------------- CLI
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default="fig9c", help="scenario name or YAML path")
+    parser.add_argument("--red", default="expert", choices=EXPERT_NAMES, help="red's expert")
+    parser.add_argument("--blue", default="pursuit", choices=EXPERT_NAMES, help="blue's expert")
+    parser.add_argument("--rounds", type=int, default=100, help="rounds played (default 100)")
+    parser.add_argument("--seed", type=int, default=0, help="round i is seeded seed + i")
+    parser.add_argument("--weapon-zone", default=None,
+                        help="weapon-zone variant to use instead of the scenario's active one")
+    parser.add_argument("--backend", default="numba", choices=("numba", "python"))
+    parser.add_argument("--acmi", default=None, help="write one round as a Tacview ACMI file")
+    parser.add_argument("--acmi-round", type=int, default=0, help="which round --acmi writes")
+    parser.add_argument("--acmi-rate", type=float, default=10.0,
+                        help="frames per second --acmi writes (default 10; 1 = one per decision)")
+    parser.add_argument("--json", default=None,
+                        help="also write the summary as JSON to this path ('-' for stdout)")
+    parser.add_argument("--report", default=None,
+                        help="play the experts report's match-ups and write it (Markdown) here")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.rounds < 1:
+        print(f"bench play: --rounds must be >= 1, got {args.rounds}", file=sys.stderr)
+        return 2
+    if args.seed < 0:
+        print(f"bench play: --seed must be >= 0, got {args.seed}", file=sys.stderr)
+        return 2
+    if args.report:
+        text = build_report(args.rounds, args.seed)
+        write_atomic(args.report, text)
+        print(f"wrote {args.report}")
+        return 0
+    if args.acmi and not 0 <= args.acmi_round < args.rounds:
+        print(f"bench play: --acmi-round must be in 0..{args.rounds - 1}, got "
+              f"{args.acmi_round}", file=sys.stderr)
+        return 2
+    try:
+        scenario = resolve_scenario(args.scenario, args.weapon_zone)
+    except ScenarioError as error:
+        print(f"bench play: {error}", file=sys.stderr)
+        return 2
+    if args.acmi:
+
+        timing = scenario.timing
+        try:
+            steps_per_frame(args.acmi_rate, timing.physics_dt_s, timing.physics_steps_per_decision)
+        except ValueError as error:
+            print(f"bench play: --acmi-rate: {error}", file=sys.stderr)
+            return 2
+    result = play_match(
+        scenario, args.red, args.blue, args.rounds, args.seed,
+        record_round=args.acmi_round if args.acmi else None, backend=args.backend,
+        record_rate_hz=args.acmi_rate,
+    )
+    if args.json == "-":
+        print(json.dumps(result.summary(), indent=2))
+    else:
+        render_match(result)
+        if args.json:
+            write_atomic(args.json, json.dumps(result.summary(), indent=2) + "\n")
+    if args.acmi:
+
+        path = write_acmi(
+            args.acmi, result.record,
+            title=f"{result.scenario} round {args.acmi_round}: red {result.red} vs blue "
+                  f"{result.blue}",
+        )
+        print(f"wrote {path}", file=sys.stderr if args.json == "-" else sys.stdout)
+    return 0

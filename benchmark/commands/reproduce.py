@@ -1,0 +1,100 @@
+"""``bench reproduce``: train and evaluate every run of the named experiments, then report."""
+
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+from rich.console import Console
+
+from benchmark.commands.console import print_error
+from benchmark.experiments.configs import (
+    ConfigError,
+    list_experiments,
+    load_profile,
+    parse_overrides,
+)
+from benchmark.experiments.execution import execute_planned, write_manifest
+from benchmark.experiments.params_file import overrides_by_algorithm
+from benchmark.experiments.planning import plan_runs
+from benchmark.experiments.ray_executor import ExecutorError, check_ray_arguments
+from benchmark.reporting.report import build_report
+
+
+# -- CLI -------------------------------------------------------------------------------------
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+
+    parser.add_argument("experiments", nargs="+", choices=list_experiments(),
+                        help="experiments to reproduce (paper_configs/experiments/)")
+    parser.add_argument("--profile", default="quick",
+                        help="budget profile of paper_configs/profiles.yaml (default quick)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=None,
+                        help="seeds (default: the profile's)")
+    parser.add_argument("--jobs", type=int, default=2,
+                        help="runs in parallel (default 2); with --executor ray, runs in "
+                             "flight on the cluster, one CPU each")
+    parser.add_argument("--executor", choices=("local", "ray"), default="local",
+                        help="local: a process pool on this machine (default); ray: one task "
+                             "per run on the Ray cluster at --address (pip install "
+                             "'tzsg3d[ray]')")
+    parser.add_argument("--address", default=None,
+                        help="Ray cluster address for --executor ray: HOST:PORT, "
+                             "ray://HOST:PORT, or auto")
+    parser.add_argument("--out", type=Path, default=Path("reports"),
+                        help="where figures, tables and REPORT.md go (default reports/)")
+    parser.add_argument("--runs", type=Path, default=Path("runs"),
+                        help="root of the run directories (default runs/)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE", help="override for every run (as bench train)")
+    parser.add_argument("--params", type=Path, action="append", default=[], metavar="FILE",
+                        help="tuned values of one algorithm (bench tune --best), applied to "
+                             "its runs; repeatable, one file per algorithm; --set wins")
+    parser.add_argument("--no-report", action="store_true",
+                        help="train and evaluate only; build the report later with bench report")
+
+
+def run(args: argparse.Namespace) -> int:
+
+
+    console = Console(highlight=False)
+    args.command_line = shlex.join(["bench", *sys.argv[1:]])
+    if args.jobs < 1:
+        print_error(console, f"--jobs must be at least 1, got {args.jobs}")
+        return 2
+    try:
+        check_ray_arguments(args.executor, args.address)
+    except ExecutorError as error:
+        print_error(console, error)
+        return 2
+    try:
+        seeds = list(args.seeds) if args.seeds else list(load_profile(args.profile).seeds)
+        planned = plan_runs(args.experiments, args.profile, seeds, args.runs,
+                            parse_overrides(args.overrides),
+                            overrides_by_algorithm(args.params))
+    except ConfigError as error:
+        print_error(console, error)
+        return 2
+    started = datetime.now(UTC).isoformat(timespec="seconds")
+    clock = time.perf_counter()
+    todo = [r for r in planned if not r.finished]
+    console.print(f"{len(planned)} runs ({len(planned) - len(todo)} already finished), "
+                  f"profile {args.profile}, seeds {seeds}, {args.jobs} job(s)")
+    try:
+        results, failed = execute_planned(todo, args.jobs, console, args.executor, args.address)
+    except ExecutorError as error:  # the cluster at --address cannot be reached
+        print_error(console, error)
+        return 2
+    wall = time.perf_counter() - clock
+    write_manifest(args.runs, args, seeds, started, wall, results, failed)
+    if failed:
+        console.print(f"[red]{len(failed)} run(s) failed:[/red] {', '.join(failed)}")
+    if not args.no_report:
+
+        report = build_report(args.runs, args.out)
+        console.print(f"report: {report}")
+    return 1 if failed else 0

@@ -1,0 +1,363 @@
+"""The runner's configs under ``paper_configs/``: hyperparameters, experiments, profiles and
+the paper's claims, validated on load.
+
+Every problem (missing file, bad YAML, unknown key, wrong type, unknown algorithm, opponent
+or scenario, a hyperparameter the algorithm does not take) raises :class:`ConfigError`,
+whose message names the file, the field and what is allowed. :func:`resolve_run` turns an
+experiment, an algorithm, a scenario, a seed, a profile and ``--set`` overrides into the
+one flat run config that `bench train` stores as ``config.json``.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, Field, ValidationError, field_validator
+
+import algos
+from benchmark.experiments.game import GameError, resolve_game, split_overrides
+from envs.config_files import (
+    ConfigFileError,
+    StrictModel,
+    config_dir,
+    parse_yaml,
+    resolve_config,
+    validate,
+)
+from envs.config_files import read_yaml as _read_yaml
+from envs.experts import EXPERT_NAMES
+from envs.scenario import list_scenarios
+
+ALGORITHM_ORDER: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "lstm_dqn_her")
+ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
+# Keys of a run config that `--set` may change besides the algorithm's hyperparameters.
+RUN_KEYS: tuple[str, ...] = (
+    "timesteps", "checkpoint_every", "minimax", "opponent",
+    "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
+)
+
+
+class ConfigError(ConfigFileError):
+    """A config failed to load or resolve; the message names file, field and allowed values."""
+
+
+
+
+def _known(value: str, allowed: Sequence[str], what: str) -> str:
+    if value not in allowed:
+        raise ValueError(f"unknown {what} {value!r}; allowed: {', '.join(allowed)}")
+    return value
+
+
+class AlgorithmEntry(StrictModel):
+    """One algorithm of ``hyperparams.yaml``: which env it learns on and its arguments."""
+
+    env_id: Literal["TZSG3D-v0", "TZSG3D-Goal-v0"]
+    minimax: bool
+    hyperparams: dict[str, Any] = Field(default_factory=dict)
+
+
+class HyperparamsFile(StrictModel):
+    defaults: dict[str, Any] = Field(default_factory=dict)
+    algorithms: dict[str, AlgorithmEntry]
+
+    @field_validator("algorithms")
+    @classmethod
+    def _known_algorithms(cls, value: dict[str, AlgorithmEntry]) -> dict[str, AlgorithmEntry]:
+        for name in value:
+            _known(name, ALGORITHM_ORDER, "algorithm")
+        return value
+
+    def merged(self, algo: str) -> dict[str, Any]:
+        """``defaults`` with the algorithm's own values on top."""
+        return {**copy.deepcopy(self.defaults), **copy.deepcopy(self.algorithms[algo].hyperparams)}
+
+
+class Evaluation(StrictModel):
+    opponents: list[str]
+    rounds: int = Field(gt=0)
+    seed: int = Field(ge=0)
+
+    @field_validator("opponents")
+    @classmethod
+    def _known_opponents(cls, value: list[str]) -> list[str]:
+        if not value:
+            raise ValueError("at least one opponent is needed")
+        for name in value:
+            _known(name, EXPERT_NAMES, "opponent")
+        return value
+
+
+def _check_scenario(name: str) -> str:
+    if name not in list_scenarios() and not Path(name).is_file():
+        raise ValueError(f"unknown scenario {name!r}; allowed: {', '.join(list_scenarios())} "
+                         f"or a path to a scenario file")
+    return name
+
+
+class Experiment(StrictModel):
+    """An experiment that trains runs: algorithms x scenarios, each over the profile's seeds."""
+
+    name: str
+    description: str = ""
+    algorithms: list[str]
+    scenarios: list[str]
+    training_opponent: str
+    timesteps: int = Field(gt=0)
+    checkpoint_every: int = Field(gt=0)
+    evaluation: Evaluation
+
+    @field_validator("algorithms")
+    @classmethod
+    def _known_algorithms(cls, value: list[str]) -> list[str]:
+        for name in value:
+            _known(name, ALGORITHM_ORDER, "algorithm")
+        return value
+
+    @field_validator("scenarios")
+    @classmethod
+    def _known_scenarios(cls, value: list[str]) -> list[str]:
+        for name in value:
+            _check_scenario(name)
+        return value
+
+    @field_validator("training_opponent")
+    @classmethod
+    def _known_opponent(cls, value: str) -> str:
+        return _known(value, EXPERT_NAMES, "opponent")
+
+
+class Uses(StrictModel):
+    experiment: str
+    algorithms: list[str]
+    scenarios: list[str]
+
+
+class DerivedExperiment(StrictModel):
+    """An experiment with no runs of its own, drawn from another's (Fig. 12 from Fig. 10's)."""
+
+    name: str
+    description: str = ""
+    uses: Uses
+
+
+class Profile(StrictModel):
+    description: str = ""
+    timesteps: int | None = Field(default=None, gt=0)
+    seeds: list[int] = Field(min_length=1)
+    evaluation_rounds: int | None = Field(default=None, gt=0)
+
+    @field_validator("seeds")
+    @classmethod
+    def _non_negative(cls, value: list[int]) -> list[int]:
+        if any(seed < 0 for seed in value):
+            raise ValueError("seeds must be non-negative integers")
+        return value
+
+
+class ConvergenceClaims(StrictModel):
+    fig11: dict[str, int]
+    fig10: dict[str, dict[str, int]]
+
+
+class PaperResults(StrictModel):
+    win_rate_vs_expert: dict[str, float]
+    convergence_episode: ConvergenceClaims
+    hardware: str = ""
+    source: dict[str, str] = Field(default_factory=dict)
+
+
+# -- loading -------------------------------------------------------------------------------
+def read_yaml(path: Path) -> Any:
+    """The YAML document at ``path`` (see :mod:`envs.config_files` for the number rules)."""
+    return _read_yaml(path, ConfigError)
+
+
+def validate_model(model: type[BaseModel], data: Any, source: Path | str) -> Any:
+    return validate(model, data, source, ConfigError)
+
+
+def _named(folder: str, name_or_path: str | os.PathLike[str]) -> Path:
+    """``paper_configs/<folder>/<name>.yaml`` for a name, the path itself for a path."""
+    return resolve_config(folder, name_or_path, folder[:-1], ConfigError)
+
+
+def load_hyperparams(path: Path | str | None = None) -> HyperparamsFile:
+    """``hyperparams.yaml``, every algorithm's merged arguments checked against its class."""
+
+    source = Path(path) if path is not None else config_dir() / "hyperparams.yaml"
+    parsed: HyperparamsFile = validate_model(HyperparamsFile, read_yaml(source), source)
+    for name, entry in parsed.algorithms.items():
+        cls = algos.ALGOS[name].algorithm_class(entry.minimax)
+        try:
+            algos.check_hyperparameters(name, cls, _as_build_arguments(parsed.merged(name)))
+            algos.check_hyperparameter_types(cls, _as_build_arguments(parsed.merged(name)))
+        except ValueError as error:
+            raise ConfigError(f"{source}: field 'algorithms.{name}.hyperparams': {error}") from None
+    return parsed
+
+
+def load_experiment(name_or_path: str | os.PathLike[str]) -> Experiment | DerivedExperiment:
+    """An experiment by name (``fig10``) or path."""
+    source = _named("experiments", name_or_path)
+    data = read_yaml(source)
+    model = DerivedExperiment if isinstance(data, Mapping) and "uses" in data else Experiment
+    return validate_model(model, data, source)
+
+
+def list_experiments() -> list[str]:
+    return sorted(path.stem for path in (config_dir() / "experiments").glob("*.yaml"))
+
+
+def load_profiles(path: Path | str | None = None) -> dict[str, Profile]:
+    source = Path(path) if path is not None else config_dir() / "profiles.yaml"
+    data = read_yaml(source)
+    if not isinstance(data, Mapping) or not data:
+        raise ConfigError(f"{source}: expected a mapping of profile name -> profile")
+    return {str(name): validate_model(Profile, body, f"{source}: profile {name!r}")
+            for name, body in data.items()}
+
+
+def load_profile(name: str, path: Path | str | None = None) -> Profile:
+    profiles = load_profiles(path)
+    if name not in profiles:
+        raise ConfigError(f"--profile {name!r}: unknown profile; allowed: {', '.join(profiles)}")
+    return profiles[name]
+
+
+def load_paper_results(path: Path | str | None = None) -> PaperResults:
+    source = Path(path) if path is not None else config_dir() / "paper_results.yaml"
+    return validate_model(PaperResults, read_yaml(source), source)
+
+
+# -- resolving one run ------------------------------------------------------------------------
+def _as_build_arguments(hyperparams: Mapping[str, Any]) -> dict[str, Any]:
+    """YAML lists become the tuples the recurrent constructors expect (``fc_before``)."""
+    out = dict(hyperparams)
+    for key in ("fc_before", "fc_after"):
+        if isinstance(out.get(key), list):
+            out[key] = tuple(out[key])
+    return out
+
+
+def build_arguments(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of ``algos.build`` stored in a resolved run config."""
+    return _as_build_arguments(config["hyperparams"])
+
+
+def parse_overrides(pairs: Sequence[str]) -> dict[str, Any]:
+    """``["key=value", ...]`` with values read as YAML (``5e-4``, ``true``, ``[64, 64]``; a
+    quoted value stays a string)."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--set {pair!r}: expected KEY=VALUE")
+        try:
+            out[key.strip()] = parse_yaml(text)
+        except yaml.YAMLError as error:
+            raise ConfigError(f"--set {pair!r}: value is not valid YAML: "
+                              f"{' '.join(str(error).split())}") from None
+    return out
+
+
+def _set_dotted(target: dict[str, Any], dotted: str, value: Any) -> None:
+    parts = dotted.split(".")
+    for part in parts[:-1]:
+        nested = target.get(part)
+        if not isinstance(nested, dict):
+            nested = {}
+            target[part] = nested
+        target = nested
+    target[parts[-1]] = value
+
+
+def resolve_run(
+    experiment: Experiment,
+    algo: str,
+    scenario: str,
+    seed: int,
+    profile_name: str,
+    profile: Profile,
+    hyperparams: HyperparamsFile,
+    overrides: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The flat config of one run (stored as its ``config.json``).
+
+    The profile replaces the experiment's training budget and evaluation rounds, nothing
+    else. ``overrides`` (from ``--set``) name a run key (``RUN_KEYS``) or a hyperparameter,
+    bare or as ``hyperparams.NAME`` (nested: ``hyperparams.policy_kwargs.net_arch``), or a
+    game rule (``scenario.weapon_zone.active``, ``aircraft.nz_max``; see
+    :mod:`benchmark.experiments.game`). ``scenario`` is a name or a path; the config's
+    ``scenario`` is the run's label (the name, plus a digest of the rules that differ from
+    the shipped scenario of that name) and ``game`` holds every rule the run is trained
+    under.
+    """
+
+    if algo not in hyperparams.algorithms:
+        raise ConfigError(f"algorithm {algo!r} has no entry in hyperparams.yaml; allowed: "
+                          f"{', '.join(hyperparams.algorithms)}")
+    scenario_keys, aircraft_keys, overrides = split_overrides(overrides or {})
+    try:
+        game = resolve_game(scenario, {
+            **{f"scenario.{key}": value for key, value in scenario_keys.items()},
+            **{f"aircraft.{key}": value for key, value in aircraft_keys.items()}})
+    except GameError as error:
+        raise ConfigError(str(error)) from None
+    entry = hyperparams.algorithms[algo]
+    config: dict[str, Any] = {
+        "experiment": experiment.name,
+        "algo": algo,
+        "scenario": game.label(),
+        "game": game.as_config(),
+        "seed": int(seed),
+        "profile": profile_name,
+        "env_id": entry.env_id,
+        "opponent": experiment.training_opponent,
+        "timesteps": profile.timesteps or experiment.timesteps,
+        "checkpoint_every": experiment.checkpoint_every,
+        "minimax": entry.minimax,
+        "hyperparams": hyperparams.merged(algo),
+        "evaluation": {
+            "opponents": list(experiment.evaluation.opponents),
+            "rounds": profile.evaluation_rounds or experiment.evaluation.rounds,
+            "seed": experiment.evaluation.seed,
+        },
+    }
+    for key, value in overrides.items():
+        if key in RUN_KEYS:
+            _set_dotted(config, key, value)
+        else:
+            name = key.removeprefix("hyperparams.")
+            _set_dotted(config["hyperparams"], name, value)
+    _check_run(config)
+    cls = algos.ALGOS[algo].algorithm_class(bool(config["minimax"]))
+    try:
+        algos.check_hyperparameters(algo, cls, build_arguments(config))
+        algos.check_hyperparameter_types(cls, build_arguments(config))
+    except algos.HyperparameterTypeError as error:
+        raise ConfigError(f"--set {error} (hyperparameter of {algo})") from None
+    except ValueError as error:
+        raise ConfigError(f"--set: {error}; or one of the run keys {', '.join(RUN_KEYS)}, "
+                          f"or a game rule (scenario.KEY, aircraft.KEY)") from None
+    return config
+
+
+def _check_run(config: Mapping[str, Any]) -> None:
+    """Types and ranges of the run keys after overrides."""
+    for key in ("timesteps", "checkpoint_every"):
+        value = config[key]
+        if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
+            raise ConfigError(f"{key}: expected a positive integer, got {value!r}")
+    if not isinstance(config["minimax"], bool):
+        raise ConfigError(f"minimax: expected true or false, got {config['minimax']!r}")
+    try:
+        _known(config["opponent"], EXPERT_NAMES, "opponent")
+        Evaluation.model_validate(config["evaluation"])
+    except (ValueError, ValidationError) as error:
+        raise ConfigError(f"evaluation/opponent: {error}") from None

@@ -1,0 +1,83 @@
+"""The runs an invocation of ``bench reproduce`` needs: planned from the experiments, each
+once, longest first, and refused where a finished run was stored under another config.
+"""
+
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from benchmark.experiments.configs import (
+    Experiment,
+    load_experiment,
+    load_hyperparams,
+    load_profile,
+    resolve_run,
+)
+from benchmark.experiments.runs import RunPaths
+from benchmark.experiments.training import check_stored_config
+
+# Rough cost per decision relative to DQN, used only to start the longest runs first.
+_COST_ORDER = {"lstm_dqn_her": 4.0, "lstm_dqn": 3.5, "ddqn": 2.0, "dueling_dqn": 1.2, "dqn": 1.0}
+
+
+@dataclass(frozen=True)
+class PlannedRun:
+    """One run of an experiment, with its resolved config and directory."""
+
+    config: dict[str, Any]
+    paths: RunPaths
+
+    @property
+    def label(self) -> str:
+        c = self.config
+        return f"{c['experiment']} {c['algo']} {c['scenario']} seed {c['seed']}"
+
+    @property
+    def finished(self) -> bool:
+        return self.paths.train_done.is_file() and self.paths.eval_done.is_file()
+
+
+def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int] | None,
+              runs_root: Path, overrides: dict[str, Any] | None = None,
+              params: Mapping[str, Mapping[str, Any]] | None = None) -> list[PlannedRun]:
+    """The runs the named experiments need, each once, longest first.
+
+    ``params`` maps an algorithm to its tuned overrides (``--params`` files); ``overrides``
+    (``--set``) apply to every run and win over them.
+
+    An experiment with ``uses`` (Fig. 12) adds the runs it draws on from the other one.
+    A finished run stored under a different config is an error (see
+    :func:`benchmark.experiments.training.check_stored_config`), never silently mixed in.
+    """
+
+    profile = load_profile(profile_name)
+    hyperparams = load_hyperparams()
+    seeds = list(seeds) if seeds else list(profile.seeds)
+    wanted: dict[tuple[str, str, str, int], Experiment] = {}
+    for name in experiments:
+        experiment = load_experiment(name)
+        if isinstance(experiment, Experiment):
+            pairs = [(experiment, a, s)
+                     for a in experiment.algorithms for s in experiment.scenarios]
+        else:
+            source = load_experiment(experiment.uses.experiment)
+            assert isinstance(source, Experiment)
+            pairs = [(source, a, s) for a in experiment.uses.algorithms
+                     for s in experiment.uses.scenarios]
+        for source, algo, scenario in pairs:
+            for seed in seeds:
+                wanted.setdefault((source.name, algo, scenario, int(seed)), source)
+    planned = []
+    for (_, algo, scenario, seed), experiment in wanted.items():
+        tuned = dict((params or {}).get(algo, {}))
+        config = resolve_run(experiment, algo, scenario, seed, profile_name, profile,
+                             hyperparams, {**tuned, **(overrides or {})})
+        paths = RunPaths.of_config(runs_root, config)
+        check_stored_config(config, paths)
+        planned.append(PlannedRun(config, paths))
+    planned.sort(key=lambda r: (-_COST_ORDER.get(r.config["algo"], 1.0), r.label))
+    return planned

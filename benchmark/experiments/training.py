@@ -1,0 +1,290 @@
+"""Training one run of one algorithm from one posture, with its checkpoints and logs.
+
+A run trains ``timesteps`` decisions against the experiment's training opponent and writes
+into its run directory (layout in :mod:`benchmark.experiments.runs`): the resolved config
+first, an SB3 checkpoint every ``checkpoint_every`` decisions, one row per finished
+episode, TensorBoard events, and ``train_done.json`` last. Training is seeded from the
+config alone, so on CPU the same config gives the same checkpoints; an unfinished run is
+trained again from the start rather than resumed, which keeps that guarantee.
+"""
+
+from __future__ import annotations
+
+import platform
+import shutil
+import time
+from collections.abc import Callable
+from datetime import UTC, datetime
+from typing import TYPE_CHECKING, Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import configure
+
+import algos
+from benchmark.experiments.configs import (
+    ConfigError,
+    Experiment,
+    build_arguments,
+    list_experiments,
+    load_experiment,
+)
+from benchmark.experiments.game import game_rules, rule_differences
+from benchmark.experiments.runs import (
+    EPISODE_COLUMNS,
+    RunPaths,
+    make_env,
+    read_json,
+    write_json_atomic,
+)
+from envs.files import write_file_atomic
+from envs.info import REWARD_TERMS
+from envs.reward import normalise_episode_return
+
+if TYPE_CHECKING:
+    from benchmark.experiments.configs import Experiment
+
+# progress(done_timesteps, total_timesteps); called every PROGRESS_EVERY decisions
+Progress = Callable[[int, int], None]
+# on_checkpoint(timesteps): called once a checkpoint is on disk (bench tune evaluates it)
+CheckpointHook = Callable[[int], None]
+PROGRESS_EVERY = 100
+
+
+class StepTimer(gym.Wrapper):
+    """Adds up the wall time spent inside the environment's ``step`` (the game itself)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.seconds = 0.0
+
+    def step(self, action: Any) -> Any:
+        start = time.perf_counter()
+        result = self.env.step(action)
+        self.seconds += time.perf_counter() - start
+        return result
+
+
+class EpisodeLog(BaseCallback):
+    """Per-episode training log, checkpoints every ``checkpoint_every`` steps, progress.
+
+    Works on the single-env VecEnv SB3 wraps around the run's env: ``infos`` carry every
+    reward term, the hits and the outcome of each decision (``envs.info``).
+    """
+
+    def __init__(self, paths: RunPaths, checkpoint_every: int, total: int,
+                 return_bounds: tuple[float, float], progress: Progress | None = None,
+                 on_checkpoint: CheckpointHook | None = None) -> None:
+        super().__init__(verbose=0)
+        self.paths = paths
+        self.on_checkpoint = on_checkpoint
+        self.checkpoint_every = checkpoint_every
+        self.total = total
+        self.return_bounds = return_bounds
+        self.progress = progress
+        self.rows: list[dict[str, Any]] = []
+        self.save_seconds = 0.0
+        self.gradient_seconds = 0.0
+        self._rollout_ended: float | None = None
+        self._sums = self._empty_sums()
+
+    @staticmethod
+    def _empty_sums() -> dict[str, float]:
+        return {**dict.fromkeys(REWARD_TERMS, 0.0), "hits_red": 0.0, "hits_blue": 0.0,
+                "length": 0.0}
+
+    # SB3's off-policy loop alternates collect_rollouts (which opens with on_rollout_start
+    # and closes with on_rollout_end) and train(): the time between the two is the
+    # gradient updates.
+    def _on_rollout_end(self) -> None:
+        self._rollout_ended = time.perf_counter()
+
+    def _on_rollout_start(self) -> None:
+        if self._rollout_ended is not None:
+            self.gradient_seconds += time.perf_counter() - self._rollout_ended
+            self._rollout_ended = None
+
+    def _on_training_end(self) -> None:
+        self._on_rollout_start()
+
+    def _on_step(self) -> bool:
+        info = self.locals["infos"][0]
+        for term in REWARD_TERMS:
+            self._sums[term] += float(info[term])
+        hits = info["hits"]
+        self._sums["hits_red"] += float(hits[0])
+        self._sums["hits_blue"] += float(hits[1])
+        self._sums["length"] += 1
+        if bool(self.locals["dones"][0]):
+            self._end_episode(info)
+        if self.num_timesteps % self.checkpoint_every == 0:
+            self.save_checkpoint()
+        if self.progress is not None and (
+            self.num_timesteps % PROGRESS_EVERY == 0 or self.num_timesteps == self.total
+        ):
+            self.progress(self.num_timesteps, self.total)
+        return True
+
+    def _end_episode(self, info: dict[str, Any]) -> None:
+
+        sums = self._sums
+        episode_return = sums["r_env"] + sums["r_shape"]
+        row = {
+            "episode": len(self.rows) + 1,
+            "timesteps": self.num_timesteps,
+            "return": episode_return,
+            "normalised_return": float(normalise_episode_return(episode_return,
+                                                                self.return_bounds)),
+            "length": int(sums["length"]),
+            "outcome": str(info["outcome"]),
+            "end_reason": str(info["end_reason"]),
+            **{term: sums[term] for term in REWARD_TERMS},
+            "hits_red": int(sums["hits_red"]),
+            "hits_blue": int(sums["hits_blue"]),
+            "final_health_red": int(info["health"][0]),
+            "final_health_blue": int(info["health"][1]),
+        }
+        self.rows.append(row)
+        for key in ("return", "normalised_return", "length"):
+            self.logger.record(f"episode/{key}", row[key])
+        self.logger.record("episode/win", float(row["outcome"] == "win"))
+        self.logger.dump(self.num_timesteps)
+        self._sums = self._empty_sums()
+
+    def save_checkpoint(self) -> None:
+        start = time.perf_counter()
+        steps = self.num_timesteps
+        write_file_atomic(self.paths.checkpoint(steps), lambda tmp: self.model.save(tmp))
+        write_json_atomic(self.paths.checkpoint_meta(steps),
+                          {"timesteps": steps, "episodes": len(self.rows)})
+        self.write_episodes()
+        self.save_seconds += time.perf_counter() - start
+        if self.on_checkpoint is not None:
+            self.on_checkpoint(steps)
+
+    def write_episodes(self) -> None:
+        frame = pd.DataFrame(self.rows, columns=list(EPISODE_COLUMNS))
+        write_file_atomic(self.paths.episodes_csv, lambda tmp: frame.to_csv(tmp, index=False))
+
+
+def train_run(config: dict[str, Any], paths: RunPaths, progress: Progress | None = None,
+              on_checkpoint: CheckpointHook | None = None) -> dict[str, Any]:
+    """Train the run ``config`` into ``paths`` (skipped when already finished).
+
+    ``on_checkpoint(timesteps)`` runs after each checkpoint is written; an exception it
+    raises stops training there and leaves the run unfinished (no ``train_done.json``).
+
+    Returns the content of ``train_done.json``: wall time and its split into gradient
+    updates, environment steps, checkpoint writes and the rest (acting, replay buffer,
+    SB3's loop).
+    """
+
+
+    if paths.train_done.is_file():
+        return read_json(paths.train_done)
+    if paths.root.exists():
+        shutil.rmtree(paths.root)  # unfinished: its checkpoints came from a run cut short
+    paths.root.mkdir(parents=True)
+    write_json_atomic(paths.config, config)
+
+    start = time.perf_counter()
+    env = StepTimer(make_env(config))
+    scenario = env.unwrapped.scenario
+    model = algos.build(config["algo"], env, minimax=bool(config["minimax"]),
+                        seed=int(config["seed"]), **build_arguments(config))
+    model.set_logger(configure(str(paths.tb_dir), ["tensorboard"]))
+    log = EpisodeLog(paths, int(config["checkpoint_every"]), int(config["timesteps"]),
+                     tuple(scenario.reward.episode_return_bounds), progress, on_checkpoint)
+    try:
+        model.learn(total_timesteps=int(config["timesteps"]), callback=log, log_interval=None)
+        if model.num_timesteps % int(config["checkpoint_every"]):
+            log.save_checkpoint()  # the last, partial interval
+    finally:
+        log.write_episodes()
+        env.close()
+    wall = time.perf_counter() - start
+    done = {
+        "wall_s": wall,
+        "gradient_s": log.gradient_seconds,
+        "env_s": env.seconds,
+        "checkpoint_s": log.save_seconds,
+        "other_s": wall - log.gradient_seconds - env.seconds - log.save_seconds,
+        "timesteps": int(model.num_timesteps),
+        "episodes": len(log.rows),
+        "device": str(model.device),
+        "torch_threads": th.get_num_threads(),
+        "python": platform.python_version(),
+        "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+    write_json_atomic(paths.train_done, done)
+    return done
+
+
+def summarise_episodes(paths: RunPaths, last: int = 20) -> str:
+    """``N episodes, last-20 win rate W%, normalised return R`` for one-line summaries."""
+    if not paths.episodes_csv.is_file():
+        return "no episodes"
+    frame = pd.read_csv(paths.episodes_csv)
+    if frame.empty:
+        return "0 episodes"
+    tail = frame.tail(last)
+    wins = float(np.mean(tail["outcome"] == "win"))
+    return (f"{len(frame)} episodes, last {len(tail)}: win {wins:.0%}, "
+            f"normalised return {tail['normalised_return'].mean():.3f}")
+
+
+# -- CLI -------------------------------------------------------------------------------------
+def default_experiment(scenario: str) -> str:
+    """The first experiment (by name) that lists ``scenario``: fig10 for 9a/9b, fig11 for 9c.
+
+    Any other scenario (a path to a user's file) trains under fig11's settings.
+    """
+
+    for name in list_experiments():
+        experiment = load_experiment(name)
+        if isinstance(experiment, Experiment) and scenario in experiment.scenarios:
+            return name
+    return "fig11"
+
+
+def training_experiment(name: str | None, scenario: str) -> Experiment:
+    """The experiment ``name`` (default: :func:`default_experiment` of ``scenario``), refused
+    when it trains no runs of its own (Fig. 12 draws on Fig. 10's)."""
+
+    experiment = load_experiment(name or default_experiment(scenario))
+    if not isinstance(experiment, Experiment):
+        raise ConfigError(f"experiment {experiment.name!r} trains no runs of its own; "
+                          f"use {experiment.uses.experiment!r}")
+    return experiment
+
+
+def differing_keys(first: dict[str, Any], second: dict[str, Any]) -> list[str]:
+    """The keys whose values differ between two run configs (or exist in one): top-level
+    keys, and within ``game`` the dotted game rules (``game.scenario.weapon_zone.active``);
+    fields of the game that decide no number (names, notes) are not compared."""
+
+    keys = sorted(k for k in set(first) | set(second)
+                  if k != "game" and first.get(k) != second.get(k))
+    if "game" in first and "game" in second:
+        keys += [f"game.{key}" for key in rule_differences(game_rules(first["game"]),
+                                                           game_rules(second["game"]))]
+    elif "game" in first or "game" in second:
+        keys.append("game (one of the configs was stored without its game rules)")
+    return keys
+
+
+def check_stored_config(config: dict[str, Any], paths: RunPaths) -> None:
+    """Refuse to mix a finished run trained under another config with this one."""
+
+    if paths.train_done.is_file() and paths.config.is_file():
+        stored = read_json(paths.config)
+        if differing_keys(stored, config):
+            raise ConfigError(
+                f"{paths.config}: this finished run was trained with a different config "
+                f"(differs in: {', '.join(differing_keys(stored, config))}); use another "
+                f"--runs folder or delete {paths.root}")
+
+

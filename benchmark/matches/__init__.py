@@ -1,0 +1,1 @@
+"""Matches between two policies, and the experts' report."""

@@ -1,0 +1,1 @@
+"""Throughput and cost benchmarks of the game, the algorithms and a reproduction."""
