@@ -79,13 +79,15 @@ def test_profile_changes_budgets_only() -> None:
         for name in ("smoke", "quick", "paper")
     }
     budget_keys = {"profile", "timesteps", "evaluation"}
+    paper = configs["paper"].as_json()
     for config in configs.values():
-        for key in set(config) - budget_keys:
-            assert config[key] == configs["paper"][key], key
-        assert {k: v for k, v in config["evaluation"].items() if k != "rounds"} == {
-            k: v for k, v in configs["paper"]["evaluation"].items() if k != "rounds"}
-    assert configs["paper"]["timesteps"] == experiment.timesteps
-    assert configs["smoke"]["timesteps"] < configs["quick"]["timesteps"]
+        stored = config.as_json()
+        for key in set(stored) - budget_keys:
+            assert stored[key] == paper[key], key
+        assert {k: v for k, v in stored["evaluation"].items() if k != "rounds"} == {
+            k: v for k, v in paper["evaluation"].items() if k != "rounds"}
+    assert configs["paper"].timesteps == experiment.timesteps
+    assert configs["smoke"].timesteps < configs["quick"].timesteps
 
 
 def test_overrides_reach_hyperparameters_and_run_keys() -> None:
@@ -95,10 +97,10 @@ def test_overrides_reach_hyperparameters_and_run_keys() -> None:
                                  "evaluation.rounds=10", "policy_kwargs.net_arch=[32, 32]"])
     config = resolve_run(experiment, "dqn", "fig9c", 3, "smoke", load_profile("smoke"),
                          hyperparams, overrides)
-    assert config["hyperparams"]["learning_rate"] == 5e-4
-    assert config["minimax"] is True and config["timesteps"] == 3000
-    assert config["evaluation"]["rounds"] == 10
-    assert config["hyperparams"]["policy_kwargs"]["net_arch"] == [32, 32]
+    assert config.hyperparams["learning_rate"] == 5e-4
+    assert config.minimax is True and config.timesteps == 3000
+    assert config.evaluation.rounds == 10
+    assert config.hyperparams["policy_kwargs"]["net_arch"] == [32, 32]
 
 
 def test_unknown_hyperparameter_override_names_allowed_ones() -> None:

@@ -21,6 +21,7 @@ import algos
 import envs  # noqa: F401  (registers the gymnasium ids)
 from benchmark.commands import evaluate as evaluate_command
 from benchmark.experiments import evaluation as evaluate
+from benchmark.experiments.configs import RunConfig
 from benchmark.experiments.runs import RunPaths, load_model, read_json, write_json_atomic
 
 ROUNDS = 8
@@ -39,7 +40,7 @@ def make_run(root: Path, algo: str, minimax: bool = False, seed: int = 0,
     run = RunPaths.of(root, experiment, algo, scenario, seed)
     config = {
         "experiment": experiment, "algo": algo, "scenario": scenario, "seed": seed,
-        "profile": "test", "env_id": env_id, "opponent": "expert", "total_timesteps": 300,
+        "profile": "test", "env_id": env_id, "opponent": "expert", "timesteps": 300,
         "checkpoint_every": 100, "minimax": minimax, "hyperparams": hyperparams,
         "evaluation": {"opponents": ["expert"], "rounds": rounds, "seed": 0},
     }
@@ -69,10 +70,10 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, RunPaths]:
     }
 
 
-def sequential_rounds(model: Any, config: dict[str, Any], opponent: str, rounds: int,
+def sequential_rounds(model: Any, config: RunConfig, opponent: str, rounds: int,
                       seed: int) -> list[tuple[str, str, int, int, int]]:
     """Each round alone in ``gym.make``, reset(seed=seed + i): (outcome, reason, length, hits)."""
-    env = gym.make(config["env_id"], scenario=config["scenario"], opponent=opponent)
+    env = gym.make(config.env_id, scenario=config.scenario, opponent=opponent)
     recurrent = evaluate.is_recurrent(model)
     played = []
     for i in range(rounds):

@@ -14,6 +14,7 @@ import pytest
 from benchmark.commands.train import resolve_from_args
 from benchmark.experiments.configs import (
     ConfigError,
+    RunConfig,
     load_experiment,
     load_hyperparams,
     load_profile,
@@ -33,7 +34,7 @@ REPO = Path(__file__).resolve().parents[1]
 LITERAL = {"scenario.weapon_zone.active": "literal"}
 
 
-def resolve_run(scenario: str = "fig9c", overrides: dict | None = None) -> dict:
+def resolve_run(scenario: str = "fig9c", overrides: dict | None = None) -> RunConfig:
     experiment = load_experiment("fig11")
     return _resolve_run(experiment, "dqn", scenario, 0, "smoke", load_profile("smoke"),
                         load_hyperparams(), overrides)
@@ -53,7 +54,7 @@ def _copied_configs(tmp_path: Path, edit: tuple[str, str] | None = None) -> Path
 def test_the_shipped_rules_keep_the_scenario_name() -> None:
     for name in ("fig9a", "fig9b", "fig9c"):
         assert resolve_game(name).label() == name
-    assert resolve_run()["scenario"] == "fig9c"
+    assert resolve_run().scenario == "fig9c"
 
 
 def test_a_flipped_rule_is_named_by_a_digest_of_what_differs() -> None:
@@ -84,8 +85,9 @@ def test_a_copied_config_dir_flip_gives_the_same_run_as_set(
     copy = _copied_configs(tmp_path, ("active: calibrated", "active: literal"))
     monkeypatch.setenv(CONFIG_DIR_ENV, str(copy))
     flipped = resolve_run()
-    assert flipped["scenario"] == literal["scenario"] != "fig9c"
-    assert flipped["game"]["scenario"]["weapon_zone"]["active"] == "literal"
+    assert flipped.scenario == literal.scenario != "fig9c"
+    assert flipped.game is not None
+    assert flipped.game["scenario"]["weapon_zone"]["active"] == "literal"
     assert shipped_game("fig9c").scenario.weapon_zone.active == "calibrated"  # type: ignore[union-attr]
 
 
@@ -104,7 +106,7 @@ def test_a_scenario_path_works_where_a_name_does(tmp_path: Path) -> None:
     rules = mine / "_game_rules.yaml"
     rules.write_text(rules.read_text().replace("active: calibrated", "active: literal", 1))
     config, paths = resolve_from_args(args)
-    assert paths.root.parent.name == resolve_run(overrides=LITERAL)["scenario"]
+    assert paths.root.parent.name == resolve_run(overrides=LITERAL).scenario
 
 
 def test_the_env_is_built_from_the_stored_rules_not_the_name() -> None:
@@ -116,8 +118,9 @@ def test_the_env_is_built_from_the_stored_rules_not_the_name() -> None:
         assert core.limits.nz_max == 7.0
     finally:
         env.close()
-    game = game_from_config(config["game"])
-    assert game.label() == config["scenario"]
+    assert config.game is not None
+    game = game_from_config(config.game)
+    assert game.label() == config.scenario
 
 
 def test_bad_game_rules_are_one_line_errors_naming_key_and_allowed_values() -> None:
@@ -142,13 +145,13 @@ def test_a_stored_run_under_other_rules_is_never_counted_as_finished(tmp_path: P
     paths = RunPaths.of_config(tmp_path, config)
     paths.root.mkdir(parents=True)
     stored = resolve_run(overrides=LITERAL)
-    write_json_atomic(paths.config, {**stored, "scenario": config["scenario"]})
+    write_json_atomic(paths.config, {**stored.as_json(), "scenario": config.scenario})
     write_json_atomic(paths.train_done, {})
     with pytest.raises(ConfigError, match=r"differs in: game\.scenario\.weapon_zone\.active"):
         check_stored_config(config, paths)
-    old = {key: value for key, value in config.items() if key != "game"}
+    old = {key: value for key, value in config.as_json().items() if key != "game"}
     write_json_atomic(paths.config, old)  # stored before the rules were recorded
     with pytest.raises(ConfigError, match="stored without its game rules"):
         check_stored_config(config, paths)
-    write_json_atomic(paths.config, config)
+    write_json_atomic(paths.config, config.as_json())
     check_stored_config(config, paths)

@@ -200,8 +200,8 @@ def test_progress_reaches_the_driver_and_a_failed_run_does_not_stop_the_others(
     ray_address: str, tmp_path: Path
 ) -> None:
     planned = plan_runs(["fig11"], "smoke", [0], tmp_path / "runs", {"timesteps": 1000})
-    good = next(run for run in planned if run.config["algo"] == "dqn")
-    bad = PlannedRun({**good.config, "algo": "no_such_algo"},
+    good = next(run for run in planned if run.config.algo == "dqn")
+    bad = PlannedRun(good.config.model_copy(update={"algo": "no_such_algo"}),
                      RunPaths.of(tmp_path / "runs", "fig11", "no_such_algo", "fig9c", 0))
     events: list[tuple[str, ...]] = []
 

@@ -25,7 +25,7 @@ def her_run(root: Path, scenario: str, seed: int) -> RunPaths:
     write_json_atomic(run.config, {
         "experiment": "fig10", "algo": "lstm_dqn_her", "scenario": scenario, "seed": seed,
         "profile": "test", "env_id": "TZSG3D-Goal-v0", "opponent": "expert",
-        "total_timesteps": 200, "checkpoint_every": 100, "minimax": False,
+        "timesteps": 200, "checkpoint_every": 100, "minimax": False,
         "hyperparams": TINY_LSTM,
         "evaluation": {"opponents": ["expert"], "rounds": 2, "seed": 0},
     })
@@ -52,7 +52,13 @@ def runs_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def fake_run(root: Path, seed: int, results: dict[int, tuple[int, int]]) -> RunPaths:
     """A run whose evaluations say ``{timesteps: (wins, losses)}`` against the expert."""
     run = RunPaths.of(root, "fig10", "lstm_dqn_her", "fig9a", seed)
-    write_json_atomic(run.config, {"seed": seed, "algo": "lstm_dqn_her"})
+    write_json_atomic(run.config, {
+        "experiment": "fig10", "algo": "lstm_dqn_her", "scenario": "fig9a", "seed": seed,
+        "profile": "test", "env_id": "TZSG3D-Goal-v0", "opponent": "expert",
+        "timesteps": max(results), "checkpoint_every": 100, "minimax": False,
+        "hyperparams": TINY_LSTM,
+        "evaluation": {"opponents": ["expert"], "rounds": 2, "seed": 0},
+    })
     for timesteps, (wins, losses) in results.items():
         run.checkpoint(timesteps).parent.mkdir(parents=True, exist_ok=True)
         run.checkpoint(timesteps).write_bytes(b"")

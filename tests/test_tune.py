@@ -17,7 +17,14 @@ import yaml
 from optuna.trial import TrialState
 
 from benchmark.commands import tune as tune_command
-from benchmark.experiments.configs import ALGORITHM_ORDER, ConfigError
+from benchmark.experiments.configs import (
+    ALGORITHM_ORDER,
+    ConfigError,
+    load_experiment,
+    load_hyperparams,
+    load_profile,
+    resolve_run,
+)
 from benchmark.experiments.params_file import load_params_file, overrides_by_algorithm
 from benchmark.experiments.runs import RunPaths, read_json
 from benchmark.tuning import study as tune
@@ -183,7 +190,7 @@ def test_best_writes_a_params_file_that_train_and_reproduce_apply(
 
     planned = plan_runs(["fig11"], "smoke", [0], tmp_path / "planned",
                         params=overrides_by_algorithm([out]))
-    by_algo = {run.config["algo"]: run.config["hyperparams"] for run in planned}
+    by_algo = {run.config.algo: run.config.hyperparams for run in planned}
     assert by_algo["dqn"]["learning_rate"] == tuned.params["learning_rate"]
     assert by_algo["ddqn"]["learning_rate"] == 0.001  # other algorithms keep Table 3
 
@@ -305,8 +312,10 @@ def test_a_pruned_trial_stops_training_at_the_checkpoint_it_was_pruned(
 
 
 def test_the_median_pruner_waits_until_learning_starts() -> None:
-    config = {"timesteps": 20000, "checkpoint_every": 1000,
-              "hyperparams": {"learning_starts": 1000}}
+    experiment = load_experiment("fig11")
+    config = resolve_run(experiment, "dqn", "fig9c", 0, "quick", load_profile("quick"),
+                         load_hyperparams(), {"timesteps": 20000, "learning_starts": 1000})
+    assert config.checkpoint_every == 1000
     assert tune.warmup_steps(config) == 1
     assert tune.checkpoints_per_seed(config) == 20
 

@@ -136,8 +136,8 @@ def run(args: argparse.Namespace) -> int:
         records = [record]
     else:
         records = _evaluate_with_progress(paths, opponents, rounds, seed)
-    played_in = records[0].get("scenario", config.get("scenario")) if records else ""
-    title = (f"{config.get('algo')} {config.get('scenario')} seed {config.get('seed')}"
+    played_in = records[0].get("scenario", config.scenario) if records else ""
+    title = (f"{config.algo} {config.scenario} seed {config.seed}"
              f"{f' in {played_in}' if game is not None else ''}: "
              f"{rounds} rounds per opponent, seed {seed}")
     if args.json == "-":

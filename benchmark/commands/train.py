@@ -84,8 +84,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     th.set_num_threads(1)
     with RichProgress(console=console, transient=True) as bar:
-        task = bar.add_task(f"{config['algo']} {config['scenario']} seed {config['seed']}",
-                            total=config["timesteps"])
+        task = bar.add_task(f"{config.algo} {config.scenario} seed {config.seed}",
+                            total=config.timesteps)
         done = train_run(config, paths, lambda n, total: bar.update(task, completed=n))
     console.print(f"{paths.root}: {done['timesteps']} steps in {done['wall_s']:.0f} s; "
                   f"{summarise_episodes(paths)}", highlight=False)

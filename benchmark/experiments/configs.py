@@ -160,6 +160,40 @@ class Profile(StrictModel):
         return value
 
 
+class RunConfig(StrictModel):
+    """One run's resolved config, stored as its ``config.json``: everything that decides
+    its numbers. Made by :func:`resolve_run`; read back by ``RunPaths.load_config``."""
+
+    experiment: str
+    algo: str
+    scenario: str
+    """The run's label: the scenario's name, plus a digest of the game rules that differ
+    from the shipped scenario of that name (:mod:`benchmark.experiments.game`)."""
+    game: dict[str, Any] | None = None
+    """Every rule of the game (``Game.as_config``); None in a config stored before the
+    rules were recorded, which is then read by its scenario name."""
+    seed: int
+    profile: str
+    env_id: Literal["TZSG3D-v0", "TZSG3D-Goal-v0"]
+    opponent: str
+    timesteps: int
+    checkpoint_every: int
+    minimax: bool
+    hyperparams: dict[str, Any]
+    evaluation: Evaluation
+
+    def as_json(self) -> dict[str, Any]:
+        """The config as ``config.json`` stores it."""
+        data = self.model_dump(mode="json")
+        if data["game"] is None:
+            del data["game"]
+        return data
+
+    def build_arguments(self) -> dict[str, Any]:
+        """The keyword arguments of ``algos.build`` (``fc_before`` lists as tuples)."""
+        return _as_build_arguments(self.hyperparams)
+
+
 class ConvergenceClaims(StrictModel):
     fig11: dict[str, int]
     fig10: dict[str, dict[str, int]]
@@ -245,11 +279,6 @@ def _as_build_arguments(hyperparams: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def build_arguments(config: Mapping[str, Any]) -> dict[str, Any]:
-    """The keyword arguments of ``algos.build`` stored in a resolved run config."""
-    return _as_build_arguments(config["hyperparams"])
-
-
 def parse_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     """``["key=value", ...]`` with values read as YAML (``5e-4``, ``true``, ``[64, 64]``; a
     quoted value stays a string)."""
@@ -286,8 +315,8 @@ def resolve_run(
     profile: Profile,
     hyperparams: HyperparamsFile,
     overrides: Mapping[str, Any] | None = None,
-) -> dict[str, Any]:
-    """The flat config of one run (stored as its ``config.json``).
+) -> RunConfig:
+    """The config of one run (stored as its ``config.json``).
 
     The profile replaces the experiment's training budget and evaluation rounds, nothing
     else. ``overrides`` (from ``--set``) name a run key (``RUN_KEYS``) or a hyperparameter,
@@ -337,15 +366,16 @@ def resolve_run(
             _set_dotted(config["hyperparams"], name, value)
     _check_run(config)
     cls = algos.ALGOS[algo].algorithm_class(bool(config["minimax"]))
+    arguments = _as_build_arguments(config["hyperparams"])
     try:
-        algos.check_hyperparameters(algo, cls, build_arguments(config))
-        algos.check_hyperparameter_types(cls, build_arguments(config))
+        algos.check_hyperparameters(algo, cls, arguments)
+        algos.check_hyperparameter_types(cls, arguments)
     except algos.HyperparameterTypeError as error:
         raise ConfigError(f"--set {error} (hyperparameter of {algo})") from None
     except ValueError as error:
         raise ConfigError(f"--set: {error}; or one of the run keys {', '.join(RUN_KEYS)}, "
                           f"or a game rule (scenario.KEY, aircraft.KEY)") from None
-    return config
+    return RunConfig.model_validate(config)
 
 
 def _check_run(config: Mapping[str, Any]) -> None:

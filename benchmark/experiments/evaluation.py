@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from benchmark.experiments.configs import parse_overrides
+from benchmark.experiments.configs import RunConfig, parse_overrides
 from benchmark.experiments.game import game_from_config, resolve_game, with_overrides
 from benchmark.experiments.runs import (
     RunPaths,
@@ -103,7 +103,7 @@ def resolve_opponents(names: Sequence[str] | str | None) -> list[str]:
 
 
 def play_rounds(
-    model: Any, config: dict[str, Any], opponent: str, rounds: int = DEFAULT_ROUNDS,
+    model: Any, config: RunConfig, opponent: str, rounds: int = DEFAULT_ROUNDS,
     seed: int = DEFAULT_SEED,
 ) -> RoundResults:
     """``rounds`` deterministic rounds of ``model`` against ``opponent``, stepped together.
@@ -147,7 +147,7 @@ def play_rounds(
 
 
 def evaluate_model(
-    model: Any, config: dict[str, Any], opponents: Sequence[str] | str | None,
+    model: Any, config: RunConfig, opponents: Sequence[str] | str | None,
     rounds: int = DEFAULT_ROUNDS, seed: int = DEFAULT_SEED,
 ) -> dict[str, dict[str, Any]]:
     """Per opponent: wins, losses, draws, hits, kill times, mean length, red's crashes."""
@@ -158,18 +158,16 @@ def evaluate_model(
 
 
 def evaluation_settings(
-    config: dict[str, Any], opponents: Sequence[str] | str | None = None,
+    config: RunConfig, opponents: Sequence[str] | str | None = None,
     rounds: int | None = None, seed: int | None = None,
 ) -> tuple[list[str], int, int]:
     """Opponents, rounds and seed: the arguments given, else the run's ``evaluation`` section."""
-    section = config.get("evaluation") or {}
-    chosen = resolve_opponents(
-        opponents if opponents is not None else section.get("opponents", DEFAULT_OPPONENTS)
-    )
-    n = int(rounds if rounds is not None else section.get("rounds", DEFAULT_ROUNDS))
+    section = config.evaluation
+    chosen = resolve_opponents(opponents if opponents is not None else section.opponents)
+    n = int(rounds if rounds is not None else section.rounds)
     if n < 1:
         raise ValueError(f"rounds must be >= 1, got {n}")
-    s = int(seed if seed is not None else section.get("seed", DEFAULT_SEED))
+    s = int(seed if seed is not None else section.seed)
     if s < 0:
         raise ValueError(f"seed must be >= 0, got {s}")
     return chosen, n, s
@@ -185,15 +183,15 @@ def _load(run: RunPaths, checkpoint: Path) -> Any:
     return model
 
 
-def other_game(config: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any] | None:
+def other_game(config: RunConfig, overrides: Sequence[str]) -> dict[str, Any] | None:
     """The stored ``game`` of a run config with ``--set`` game-rule overrides applied, or
     None when there are none; a bad key or value raises ValueError naming it."""
     if not overrides:
         return None
 
     parsed = parse_overrides(overrides)
-    base = (game_from_config(config["game"]) if "game" in config
-            else resolve_game(config["scenario"]))
+    base = (game_from_config(config.game) if config.game is not None
+            else resolve_game(config.scenario))
     return with_overrides(base, parsed).as_config()
 
 
@@ -208,7 +206,8 @@ def evaluate_checkpoint(
     config = run.load_config()
     if game is not None:
 
-        config = {**config, "game": game, "scenario": game_from_config(game).label()}
+        config = config.model_copy(update={"game": game,
+                                           "scenario": game_from_config(game).label()})
     chosen, n, s = evaluation_settings(config, opponents, rounds, seed)
     path = Path(checkpoint)
     timesteps = checkpoint_timesteps(path)
@@ -223,7 +222,7 @@ def evaluate_checkpoint(
         "seed": s,
         "opponents": evaluate_model(model, config, chosen, n, s),
     }
-    return record if game is None else {**record, "scenario": config["scenario"]}
+    return record if game is None else {**record, "scenario": config.scenario}
 
 
 def evaluate_run(

@@ -12,6 +12,7 @@ from typing import Any
 
 from benchmark.experiments.configs import (
     Experiment,
+    RunConfig,
     load_experiment,
     load_hyperparams,
     load_profile,
@@ -28,13 +29,13 @@ _COST_ORDER = {"lstm_dqn_her": 4.0, "lstm_dqn": 3.5, "ddqn": 2.0, "dueling_dqn":
 class PlannedRun:
     """One run of an experiment, with its resolved config and directory."""
 
-    config: dict[str, Any]
+    config: RunConfig
     paths: RunPaths
 
     @property
     def label(self) -> str:
         c = self.config
-        return f"{c['experiment']} {c['algo']} {c['scenario']} seed {c['seed']}"
+        return f"{c.experiment} {c.algo} {c.scenario} seed {c.seed}"
 
     @property
     def finished(self) -> bool:
@@ -79,5 +80,5 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
         paths = RunPaths.of_config(runs_root, config)
         check_stored_config(config, paths)
         planned.append(PlannedRun(config, paths))
-    planned.sort(key=lambda r: (-_COST_ORDER.get(r.config["algo"], 1.0), r.label))
+    planned.sort(key=lambda r: (-_COST_ORDER.get(r.config.algo, 1.0), r.label))
     return planned

@@ -44,6 +44,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from benchmark.experiments.configs import RunConfig
 from benchmark.experiments.planning import PlannedRun
 from benchmark.experiments.portable_kernels import kernel_settings
 from benchmark.experiments.runs import RunPaths, read_json
@@ -128,12 +129,12 @@ class _InboxSink:
             ray.get(self.last)
 
 
-def train_in_temporary_directory(config: dict[str, Any], inbox: Any,
+def train_in_temporary_directory(config: RunConfig, inbox: Any,
                                  ) -> tuple[dict[str, Any], bytes]:
     """Train and evaluate one run on this node; its summary and its directory as zip bytes."""
     sink = _InboxSink(inbox)
     with tempfile.TemporaryDirectory(prefix="tzsg3d-run-") as scratch:
-        root = Path(scratch) / f"seed_{int(config['seed'])}"
+        root = Path(scratch) / f"seed_{config.seed}"
         result = execute_run(config, str(root), sink)
         sink.flush()
         return result, pack_run_directory(root)
@@ -185,8 +186,8 @@ def _check_returned_run(returned: RunPaths, run: PlannedRun, target: Path) -> No
         if not path.is_file():
             raise ValueError(f"{target}: the returned run has no {path.name}")
     stored = read_json(returned.config)
-    if stored != run.config:
-        changed = differing_keys(stored, run.config)
+    changed = differing_keys(stored, run.config)
+    if changed:
         raise ValueError(f"{target / 'config.json'}: the returned run was trained with "
                          f"another config than planned (differs in: {', '.join(changed)})")
 

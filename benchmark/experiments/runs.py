@@ -32,6 +32,7 @@ import gymnasium as gym
 import algos
 import envs  # noqa: F401  (registers the ids)
 from algos.lstm_dqn import LSTMDQN
+from benchmark.experiments.configs import RunConfig, validate_model
 from benchmark.experiments.game import game_from_config
 from envs.files import write_atomic
 from envs.layout import REWARD_TERMS
@@ -81,11 +82,10 @@ class RunPaths:
         return cls(Path(runs_root) / experiment / algo / scenario / f"seed_{int(seed)}")
 
     @classmethod
-    def of_config(cls, runs_root: Path | str, config: dict[str, Any]) -> RunPaths:
+    def of_config(cls, runs_root: Path | str, config: RunConfig) -> RunPaths:
         """The directory of a resolved run config: its ``scenario`` is the run's label
         (the scenario's name, plus a digest where a game rule differs; :mod:`.game`)."""
-        return cls.of(runs_root, config["experiment"], config["algo"], config["scenario"],
-                      config["seed"])
+        return cls.of(runs_root, config.experiment, config.algo, config.scenario, config.seed)
 
     @property
     def config(self) -> Path:
@@ -137,8 +137,9 @@ class RunPaths:
         """Every stored checkpoint evaluation, in step order."""
         return [read_json(path) for path in sorted(self.eval_dir.glob("step_*.json"))]
 
-    def load_config(self) -> dict[str, Any]:
-        return read_json(self.config)
+    def load_config(self) -> RunConfig:
+        """The run's stored config (a malformed one raises ``ConfigError`` naming it)."""
+        return validate_model(RunConfig, read_json(self.config), self.config)
 
 
 def checkpoint_timesteps(path: Path | str) -> int:
@@ -159,34 +160,34 @@ def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str =
 
     paths = run if isinstance(run, RunPaths) else RunPaths(Path(run))
     config = paths.load_config()
-    cls = algos.ALGOS[config["algo"]].algorithm_class(bool(config["minimax"]))
+    cls = algos.ALGOS[config.algo].algorithm_class(config.minimax)
     return cls.load(str(checkpoint), device=device)
 
 
-def game_arguments(config: dict[str, Any]) -> dict[str, Any]:
+def game_arguments(config: RunConfig) -> dict[str, Any]:
     """``scenario`` and ``aircraft`` env arguments of the game the run was trained in (its
     stored rules; a config stored before they were is read by its scenario name)."""
-    if "game" not in config:
-        return {"scenario": config["scenario"]}
+    if config.game is None:
+        return {"scenario": config.scenario}
 
-    game = game_from_config(config["game"])
+    game = game_from_config(config.game)
     return {"scenario": game.scenario, "aircraft": game.aircraft}
 
 
-def make_env(config: dict[str, Any], opponent: str | None = None, **kwargs: Any) -> Any:
+def make_env(config: RunConfig, opponent: str | None = None, **kwargs: Any) -> Any:
     """One gymnasium env as the run trained on (``opponent`` replaces the training one)."""
 
 
-    return gym.make(config["env_id"], **game_arguments(config),
-                    opponent=opponent or config["opponent"], **kwargs)
+    return gym.make(config.env_id, **game_arguments(config),
+                    opponent=opponent or config.opponent, **kwargs)
 
 
-def make_vector_env(config: dict[str, Any], num_envs: int, opponent: str | None = None) -> Any:
+def make_vector_env(config: RunConfig, num_envs: int, opponent: str | None = None) -> Any:
     """``num_envs`` rounds of the run's env stepped together (the native vector env)."""
 
-    cls = DogfightGoalVectorEnv if config["env_id"] == "TZSG3D-Goal-v0" else DogfightVectorEnv
+    cls = DogfightGoalVectorEnv if config.env_id == "TZSG3D-Goal-v0" else DogfightVectorEnv
     return cls(num_envs=num_envs, **game_arguments(config),
-               opponent=opponent or config["opponent"])
+               opponent=opponent or config.opponent)
 
 
 def is_recurrent(model: Any) -> bool:

@@ -14,13 +14,14 @@ from typing import Any
 
 import torch as th
 
+from benchmark.experiments.configs import RunConfig
 from benchmark.experiments.evaluation import evaluate_run
 from benchmark.experiments.planning import PlannedRun
 from benchmark.experiments.runs import RunPaths, read_json
 from benchmark.experiments.training import summarise_episodes, train_run
 
 
-def execute_run(config: dict[str, Any], root: str, messages: Any = None) -> dict[str, Any]:
+def execute_run(config: RunConfig, root: str, messages: Any = None) -> dict[str, Any]:
     """Train and evaluate one run (in a worker process); returns its one-line summary data.
 
     ``messages`` is a queue receiving ``(label, phase, done, total)`` progress tuples.

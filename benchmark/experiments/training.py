@@ -28,7 +28,7 @@ import algos
 from benchmark.experiments.configs import (
     ConfigError,
     Experiment,
-    build_arguments,
+    RunConfig,
     list_experiments,
     load_experiment,
 )
@@ -170,7 +170,7 @@ class EpisodeLog(BaseCallback):
         write_file_atomic(self.paths.episodes_csv, lambda tmp: frame.to_csv(tmp, index=False))
 
 
-def train_run(config: dict[str, Any], paths: RunPaths, progress: Progress | None = None,
+def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = None,
               on_checkpoint: CheckpointHook | None = None) -> dict[str, Any]:
     """Train the run ``config`` into ``paths`` (skipped when already finished).
 
@@ -188,19 +188,19 @@ def train_run(config: dict[str, Any], paths: RunPaths, progress: Progress | None
     if paths.root.exists():
         shutil.rmtree(paths.root)  # unfinished: its checkpoints came from a run cut short
     paths.root.mkdir(parents=True)
-    write_json_atomic(paths.config, config)
+    write_json_atomic(paths.config, config.as_json())
 
     start = time.perf_counter()
     env = StepTimer(make_env(config))
     scenario = env.unwrapped.scenario
-    model = algos.build(config["algo"], env, minimax=bool(config["minimax"]),
-                        seed=int(config["seed"]), **build_arguments(config))
+    model = algos.build(config.algo, env, minimax=config.minimax, seed=config.seed,
+                        **config.build_arguments())
     model.set_logger(configure(str(paths.tb_dir), ["tensorboard"]))
-    log = EpisodeLog(paths, int(config["checkpoint_every"]), int(config["timesteps"]),
+    log = EpisodeLog(paths, config.checkpoint_every, config.timesteps,
                      tuple(scenario.reward.episode_return_bounds), progress, on_checkpoint)
     try:
-        model.learn(total_timesteps=int(config["timesteps"]), callback=log, log_interval=None)
-        if model.num_timesteps % int(config["checkpoint_every"]):
+        model.learn(total_timesteps=config.timesteps, callback=log, log_interval=None)
+        if model.num_timesteps % config.checkpoint_every:
             log.save_checkpoint()  # the last, partial interval
     finally:
         log.write_episodes()
@@ -261,10 +261,14 @@ def training_experiment(name: str | None, scenario: str) -> Experiment:
     return experiment
 
 
-def differing_keys(first: dict[str, Any], second: dict[str, Any]) -> list[str]:
-    """The keys whose values differ between two run configs (or exist in one): top-level
-    keys, and within ``game`` the dotted game rules (``game.scenario.weapon_zone.active``);
-    fields of the game that decide no number (names, notes) are not compared."""
+def differing_keys(first: RunConfig | dict[str, Any],
+                   second: RunConfig | dict[str, Any]) -> list[str]:
+    """The keys whose values differ between two run configs (or exist in one; a config is
+    a :class:`RunConfig` or a stored ``config.json``): top-level keys, and within ``game``
+    the dotted game rules (``game.scenario.weapon_zone.active``); fields of the game that
+    decide no number (names, notes) are not compared."""
+    first = first.as_json() if isinstance(first, RunConfig) else first
+    second = second.as_json() if isinstance(second, RunConfig) else second
 
     keys = sorted(k for k in set(first) | set(second)
                   if k != "game" and first.get(k) != second.get(k))
@@ -276,7 +280,7 @@ def differing_keys(first: dict[str, Any], second: dict[str, Any]) -> list[str]:
     return keys
 
 
-def check_stored_config(config: dict[str, Any], paths: RunPaths) -> None:
+def check_stored_config(config: RunConfig, paths: RunPaths) -> None:
     """Refuse to mix a finished run trained under another config with this one."""
 
     if paths.train_done.is_file() and paths.config.is_file():

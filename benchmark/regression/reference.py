@@ -358,8 +358,8 @@ def execute_experiments(profile: str, runs_root: Path, jobs: int, console: Any
                   f"{settings}")
     with portable_kernels():
         _, failed = execute_planned(todo, jobs, console)
-    keys = {(run.config["experiment"], run.config["algo"], run.config["scenario"],
-             int(run.config["seed"])) for run in planned}
+    keys = {(run.config.experiment, run.config.algo, run.config.scenario, run.config.seed)
+            for run in planned}
     return keys, failed
 
 

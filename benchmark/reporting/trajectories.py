@@ -37,7 +37,7 @@ MARKER_PERIOD_S = 10.0
 def _seed_of(run: RunPaths) -> int:
     """The run's seed: from config.json when present, else from its ``seed_N`` folder."""
     if run.config.is_file():
-        return int(run.load_config().get("seed", 0))
+        return run.load_config().seed
     name = run.root.name
     return int(name.split("_", 1)[1]) if name.startswith("seed_") else 0
 

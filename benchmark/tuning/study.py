@@ -46,6 +46,7 @@ from benchmark.experiments.configs import (
     ConfigError,
     Experiment,
     Profile,
+    RunConfig,
     load_hyperparams,
     resolve_run,
 )
@@ -190,14 +191,14 @@ def open_study(tuning: Tuning, storage: optuna.storages.BaseStorage, name: str,
 
 
 # -- one trial -------------------------------------------------------------------------------
-def checkpoints_per_seed(config: dict[str, Any]) -> int:
-    return math.ceil(int(config["timesteps"]) / int(config["checkpoint_every"]))
+def checkpoints_per_seed(config: RunConfig) -> int:
+    return math.ceil(config.timesteps / config.checkpoint_every)
 
 
-def warmup_steps(config: dict[str, Any]) -> int:
+def warmup_steps(config: RunConfig) -> int:
     """Checkpoints of the first seed written before the first gradient step."""
-    starts = int(config["hyperparams"].get("learning_starts", 0))
-    return min(starts // int(config["checkpoint_every"]), checkpoints_per_seed(config))
+    starts = int(config.hyperparams.get("learning_starts", 0))
+    return min(starts // config.checkpoint_every, checkpoints_per_seed(config))
 
 
 def checkpoint_win_rate(record: dict[str, Any]) -> float:
@@ -223,7 +224,7 @@ def seed_score(paths: RunPaths, objective: str) -> float:
     return series_level(returns)
 
 
-def train_seed(trial: optuna.Trial, tuning: Tuning, config: dict[str, Any], paths: RunPaths,
+def train_seed(trial: optuna.Trial, tuning: Tuning, config: RunConfig, paths: RunPaths,
                first_step: int) -> float:
     """Train one seed of a trial, reporting after every checkpoint; its score.
 
@@ -245,7 +246,7 @@ def train_seed(trial: optuna.Trial, tuning: Tuning, config: dict[str, Any], path
             trial.report(value, step)
             if trial.should_prune():
                 raise optuna.TrialPruned(f"pruned after {timesteps} steps of seed "
-                                         f"{config['seed']} (value {value:.4f})")
+                                         f"{config.seed} (value {value:.4f})")
 
     train_run(config, paths, on_checkpoint=on_checkpoint)
     if tuning.objective == "win_rate":
