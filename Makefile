@@ -35,10 +35,11 @@ $(STAMP): $(LOCKED) pyproject.toml
 	$(PY) -m pip check
 	touch $(STAMP)
 
+# The suite trains the smoke experiment once: as `bench check --profile smoke` against the
+# committed reference (tests/conftest.py), whose runs the reproduce tests then reuse.
 test: check-lock $(STAMP)
 	$(PY) -m ruff check envs algos benchmark tests requirements
 	$(PY) -m pytest -n 2 --dist loadgroup
-	$(VENV)/bin/bench check --profile smoke
 
 # Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
 ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
@@ -69,12 +70,11 @@ test-latest:
 	$(LATEST)/bin/python -m pip install --quiet --upgrade pip
 	$(LATEST)/bin/python -m pip install --quiet torch==2.13.0
 	$(LATEST)/bin/python -m pip install --quiet -e ".[dev]"
-	@$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/freeze.txt
+	@$(LATEST)/bin/python -m pip freeze --all --exclude-editable > $(LATEST)/freeze.txt
 	@echo "make test-latest: newer than requirements/lock.txt:"
 	@$(LATEST)/bin/python requirements/lock.py newer $(LATEST)/freeze.txt
 	@{ $(LATEST)/bin/python -m ruff check envs algos benchmark tests requirements && \
-	   $(LATEST)/bin/python -m pytest -n 2 --dist loadgroup && \
-	   $(LATEST)/bin/bench check --profile smoke; } \
+	   $(LATEST)/bin/python -m pytest -n 2 --dist loadgroup; } \
 	|| { echo "make test-latest: FAILED on the newest releases listed above; the lock keeps" \
 	          "make test green; fix the code or bound the range in pyproject.toml (with a" \
 	          "comment naming the break), then make lock" >&2; exit 1; }

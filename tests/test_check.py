@@ -30,7 +30,7 @@ from benchmark.regression.reference import (
     within_band,
 )
 
-pytestmark = pytest.mark.xdist_group("check")
+pytestmark = pytest.mark.xdist_group("smoke")
 
 REPO = Path(__file__).resolve().parents[1]
 COMMITTED = REPO / "reports" / "reference" / "smoke.json"
@@ -244,12 +244,9 @@ def _bench(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.fixture(scope="module")
-def smoke_runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
-    """One smoke check against the committed reference; its runs are kept for the rest."""
-    runs = tmp_path_factory.mktemp("check") / "runs"
-    done = _bench("--profile", "smoke", "--runs", str(runs))
-    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-4000:]
-    return runs, done.stdout
+def smoke_runs(smoke_check: tuple[Path, str]) -> tuple[Path, str]:
+    """The suite's smoke check (``conftest.smoke_check``): its runs and its output."""
+    return smoke_check
 
 
 @pytest.mark.slow

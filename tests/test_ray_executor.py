@@ -33,7 +33,7 @@ from benchmark.experiments.ray_executor import (
 )
 from benchmark.experiments.runs import RunPaths, write_json_atomic
 
-pytestmark = pytest.mark.xdist_group("ray")
+pytestmark = [pytest.mark.xdist_group("ray"), pytest.mark.slow]
 
 # The same short reproduction for both executors: fig11's five algorithms, one seed, with
 # gradient steps after learning starts at 1000 decisions.
@@ -160,7 +160,6 @@ def both_executors(ray_address: str, tmp_path_factory: pytest.TempPathFactory,
     return ray_runs, local_runs, on_ray.stdout
 
 
-@pytest.mark.slow
 def test_ray_and_local_pool_store_the_same_results(
     both_executors: tuple[Path, Path, str], ray_address: str
 ) -> None:
@@ -179,7 +178,6 @@ def test_ray_and_local_pool_store_the_same_results(
     assert json.loads((local_runs / "manifest.json").read_text())["executor"] == "local"
 
 
-@pytest.mark.slow
 def test_second_ray_invocation_skips_finished_runs(
     both_executors: tuple[Path, Path, str], ray_address: str
 ) -> None:
@@ -195,7 +193,6 @@ def test_second_ray_invocation_skips_finished_runs(
     assert stamps == {p: p.stat().st_mtime_ns for p in stamps}
 
 
-@pytest.mark.slow
 def test_progress_reaches_the_driver_and_a_failed_run_does_not_stop_the_others(
     ray_address: str, tmp_path: Path
 ) -> None:

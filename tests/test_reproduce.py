@@ -18,9 +18,10 @@ import pytest
 
 from benchmark.experiments.configs import ConfigError
 from benchmark.experiments.planning import plan_runs
+from benchmark.experiments.portable_kernels import PORTABLE_KERNELS
 from benchmark.experiments.runs import RunPaths
 
-pytestmark = pytest.mark.xdist_group("reproduce")
+pytestmark = [pytest.mark.xdist_group("smoke"), pytest.mark.slow]
 
 FIGURES = ["fig10a", "fig10b", "fig11a", "fig11b", "fig11c", "fig11d", "fig11e",
            "fig11_overlay", "fig12a", "fig12b"]
@@ -43,15 +44,25 @@ def _results(runs_root: Path, experiment: str) -> dict[str, object]:
     return out
 
 
+# The smoke check's runs were made under the portable kernel settings; runs made here to be
+# compared with them bit for bit use the same settings.
+PORTABLE_ENV = {**os.environ, **PORTABLE_KERNELS}
+
+
 @pytest.fixture(scope="module")
-def smoke(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, str]:
+def smoke(smoke_check: tuple[Path, str], tmp_path_factory: pytest.TempPathFactory
+          ) -> tuple[Path, Path, str]:
+    """``bench reproduce fig10 fig11 fig12 --profile smoke`` on a copy of the smoke check's
+    runs: the runs are finished, so this adds Fig. 12 and the report."""
     root = tmp_path_factory.mktemp("smoke")
     runs, out = root / "runs", root / "reports"
+    shutil.copytree(smoke_check[0], runs)
     done = subprocess.run(
         _bench("reproduce", "fig10", "fig11", "fig12", "--profile", "smoke", "--jobs", "2",
                "--runs", str(runs), "--out", str(out)),
-        capture_output=True, text=True, timeout=900)
+        capture_output=True, text=True, timeout=900, env=PORTABLE_ENV)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert "15 runs (15 already finished)" in done.stdout
     return runs, out, done.stdout
 
 
@@ -102,7 +113,7 @@ def test_killed_reproduce_resumes_to_the_same_results(
     command = _bench("reproduce", "fig11", "--profile", "smoke", "--jobs", "2", "--runs",
                      str(runs), "--no-report")
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                               start_new_session=True)
+                               start_new_session=True, env=PORTABLE_ENV)
     deadline = time.monotonic() + 300
     try:
         # kill once one run has finished and another is part-way through training
@@ -122,7 +133,8 @@ def test_killed_reproduce_resumes_to_the_same_results(
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
     kept = {p: p.stat().st_mtime_ns for p in finished[0].parent.glob("eval/*.json")}
-    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600,
+                          env=PORTABLE_ENV)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     assert kept == {p: p.stat().st_mtime_ns for p in kept}  # the finished run was not redone
     assert _results(runs, "fig11") == _results(smoke[0], "fig11")

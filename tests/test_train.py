@@ -112,6 +112,7 @@ def test_unfinished_run_starts_over(tmp_path: Path) -> None:
     assert paths.train_done.stat().st_mtime_ns == before
 
 
+@pytest.mark.slow
 def test_cli_rejects_bad_input(tmp_path: Path) -> None:
     def bench(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run([sys.executable, "-m", "benchmark.cli", "train", *args,

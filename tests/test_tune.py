@@ -132,6 +132,7 @@ def sqlite_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str, s
     return runs, storage, done.stdout
 
 
+@pytest.mark.slow
 def test_three_trials_train_evaluate_and_report_every_checkpoint(
         sqlite_study: tuple[Path, str, str]) -> None:
     runs, storage, stdout = sqlite_study
@@ -151,6 +152,7 @@ def test_three_trials_train_evaluate_and_report_every_checkpoint(
     assert study.user_attrs["algo"] == "dqn" and study.user_attrs["seeds"] == [0]
 
 
+@pytest.mark.slow
 def test_running_again_carries_on_up_to_trials_and_refuses_other_settings(
         sqlite_study: tuple[Path, str, str]) -> None:
     runs, storage, _ = sqlite_study
@@ -162,6 +164,7 @@ def test_running_again_carries_on_up_to_trials_and_refuses_other_settings(
     assert "other settings" in other.stdout and "objective" in other.stdout
 
 
+@pytest.mark.slow
 def test_best_writes_a_params_file_that_train_and_reproduce_apply(
         sqlite_study: tuple[Path, str, str], tmp_path: Path) -> None:
     from benchmark.experiments.planning import plan_runs
@@ -199,6 +202,7 @@ def test_best_writes_a_params_file_that_train_and_reproduce_apply(
     assert wrong.returncode == 2 and "not 'ddqn'" in wrong.stdout
 
 
+@pytest.mark.slow
 def test_optuna_dashboard_reads_the_study(sqlite_study: tuple[Path, str, str]) -> None:
     import io
     import json
@@ -297,6 +301,7 @@ class _PruneEverything(optuna.pruners.BasePruner):
         return True
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("objective", ["win_rate", "normalised_return"])
 def test_a_pruned_trial_stops_training_at_the_checkpoint_it_was_pruned(
         tmp_path: Path, objective: str) -> None:
