@@ -15,8 +15,7 @@ from rich.console import Console
 
 from benchmark.commands.console import print_error
 from benchmark.experiments.configs import ConfigError, load_profile
-from benchmark.experiments.execution import machine_description
-from benchmark.experiments.machine import cpu_model, installed_packages
+from benchmark.experiments.machine import cpu_model, installed_packages, machine_description
 from benchmark.experiments.portable_kernels import PORTABLE_KERNELS
 from benchmark.regression.reference import (
     REFERENCE_DIR,
@@ -33,7 +32,6 @@ from benchmark.regression.reference import (
 )
 
 
-# -- CLI -------------------------------------------------------------------------------------
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--profile", default="smoke",
                         help="budget profile of paper_configs/profiles.yaml (default smoke)")

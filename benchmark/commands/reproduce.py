@@ -26,7 +26,6 @@ from benchmark.experiments.ray_executor import ExecutorError, check_ray_argument
 from benchmark.reporting.report import build_report
 
 
-# -- CLI -------------------------------------------------------------------------------------
 def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("experiments", nargs="+", choices=list_experiments(),

@@ -39,7 +39,6 @@ from benchmark.tuning.study import (
 )
 
 
-# -- CLI -------------------------------------------------------------------------------------
 def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("algo", nargs="?", choices=ALGORITHM_ORDER,

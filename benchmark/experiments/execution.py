@@ -13,41 +13,19 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing
-import os
-import platform
 import queue
 from concurrent.futures import Future, ProcessPoolExecutor
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import numpy
-import torch as th
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-from benchmark.experiments.machine import cpu_model
+from benchmark.experiments.machine import machine_description
 from benchmark.experiments.planning import PlannedRun
-from benchmark.experiments.portable_kernels import kernel_settings
 from benchmark.experiments.ray_executor import execute_on_ray
 from benchmark.experiments.runs import read_json, write_json_atomic
 from benchmark.experiments.task import execute_run
-
-
-def machine_description() -> dict[str, Any]:
-    """What the runs ran on, for REPORT.md and perf.md."""
-
-
-    kernels = {key: value for key, value in kernel_settings().items() if value is not None}
-    return {
-        "cpu": cpu_model(),
-        **({"kernel_settings": kernels} if kernels else {}),  # only where a user set them
-        "logical_cpus": os.cpu_count(),
-        "gpu": th.cuda.get_device_name(0) if th.cuda.is_available() else None,
-        "python": platform.python_version(),
-        "torch": th.__version__,
-        "numpy": numpy.__version__,
-        "platform": platform.platform(),
-    }
 
 
 def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],

@@ -1,12 +1,20 @@
-"""What a benchmark ran on, for the reports that print its figures."""
+"""What a benchmark ran on (CPU, GPU, Python, torch, kernel settings, installed packages),
+for the reports that print its figures and the reference that pins its bits."""
 
 from __future__ import annotations
 
 import hashlib
+import os
 import platform
 import re
 from importlib import metadata
 from pathlib import Path
+from typing import Any
+
+import numpy
+import torch as th
+
+from benchmark.experiments.portable_kernels import kernel_settings
 
 PROJECT = "tzsg3d"
 """The distribution name of this project, left out of the package set."""
@@ -50,3 +58,20 @@ def package_differences(before: dict[str, str], after: dict[str, str]) -> list[s
     """``name old -> new`` for each package whose version differs (``-`` where absent)."""
     return [f"{name} {before.get(name, '-')} -> {after.get(name, '-')}"
             for name in sorted(set(before) | set(after)) if before.get(name) != after.get(name)]
+
+
+def machine_description() -> dict[str, Any]:
+    """What the runs ran on, for REPORT.md and perf.md."""
+
+
+    kernels = {key: value for key, value in kernel_settings().items() if value is not None}
+    return {
+        "cpu": cpu_model(),
+        **({"kernel_settings": kernels} if kernels else {}),  # only where a user set them
+        "logical_cpus": os.cpu_count(),
+        "gpu": th.cuda.get_device_name(0) if th.cuda.is_available() else None,
+        "python": platform.python_version(),
+        "torch": th.__version__,
+        "numpy": numpy.__version__,
+        "platform": platform.platform(),
+    }
