@@ -86,8 +86,10 @@ def test_smoke_reproduce_writes_every_output(smoke: tuple[Path, Path, str]) -> N
     assert "Projected `paper` profile" in section
     manifest = json.loads((runs / "manifest.json").read_text())
     assert manifest["profile"] == "smoke" and manifest["seeds"] == [0]
-    assert len(manifest["runs"]) == 15  # 5 algorithms x (9a, 9b, 9c); fig12 reuses fig10's
-    assert stdout.count("done fig1") == 15
+    assert manifest["experiments"] == ["fig10", "fig11", "fig12"]
+    # the smoke check trained all 15 runs (5 algorithms x 9a, 9b, 9c; fig12 reuses fig10's)
+    assert manifest["invocations"][-1]["runs_finished"] == 0
+    assert stdout.count("done fig1") == 0
     # each fig11 run: a checkpoint every 1000 steps, each played against all five experts
     for paths in (RunPaths(p.parent) for p in (runs / "fig11").glob("*/*/seed_0/config.json")):
         evaluations = paths.evaluations()
@@ -182,5 +184,15 @@ def test_a_flipped_game_rule_trains_beside_the_old_runs_and_the_report_never_mix
     done = subprocess.run(_bench("report", "--runs", str(mine), "--out", str(report)),
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    # The flipped runs are rows of their own, labelled by their game; every number of the
+    # shipped rules' rows is the same as without them.
+    wins = pd.read_csv(report / "tables" / "win_rates.csv")
+    assert set(wins.loc[wins["experiment"] == "fig11", "scenario"]) == {"fig9c", labels[1]}
     for table in ("win_rates.csv", "convergence.csv", "probability_of_improvement.csv"):
-        assert (report / "tables" / table).read_text() == (out / "tables" / table).read_text()
+        mixed = pd.read_csv(report / "tables" / table)
+        shipped = mixed[~mixed.isin([labels[1]]).any(axis=1)].reset_index(drop=True)
+        pd.testing.assert_frame_equal(shipped, pd.read_csv(out / "tables" / table))
+    def claims(path: Path) -> str:
+        return path.read_text().split("## The paper's claims beside ours")[1].split("\n## ")[0]
+
+    assert claims(report / "REPORT.md") == claims(out / "REPORT.md")
