@@ -1,6 +1,5 @@
 """``bench check``: re-run the smoke experiment and compare its metrics with the reference."""
 
-
 from __future__ import annotations
 
 import argparse
@@ -59,8 +58,6 @@ def _usage_problem(args: argparse.Namespace) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-
-
     console = Console(highlight=False, soft_wrap=True)  # whole lines, greppable in CI logs
     problem = _usage_problem(args)
     reference_path = args.reference or REFERENCE_DIR / f"{args.profile}.json"

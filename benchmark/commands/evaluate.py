@@ -1,6 +1,5 @@
 """``bench evaluate``: play a run's checkpoints (or one of them) against the experts."""
 
-
 from __future__ import annotations
 
 import argparse

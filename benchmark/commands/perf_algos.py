@@ -1,6 +1,5 @@
 """``bench perf algos``: the matrix-game solver, LSTM gradient steps and replay memory."""
 
-
 from __future__ import annotations
 
 import argparse
@@ -89,7 +88,6 @@ def _check_arguments(args: argparse.Namespace) -> list[str]:
 
 
 def _print_rich(header: list[str], rows: list[Row]) -> None:
-
     table = Table(title="bench perf algos")
     for name in COLUMNS:
         table.add_column(name)

@@ -1,6 +1,5 @@
 """``bench perf env``: environment throughput against the plain-Python reference."""
 
-
 from __future__ import annotations
 
 import argparse

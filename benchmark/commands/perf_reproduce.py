@@ -1,6 +1,5 @@
 """``bench perf reproduce``: where a reproduction's wall time goes, and the paper's projection."""
 
-
 from __future__ import annotations
 
 import argparse

@@ -1,6 +1,5 @@
 """``bench play``: rounds between two policies, their score, and the experts' report."""
 
-
 from __future__ import annotations
 
 import argparse

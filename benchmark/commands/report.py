@@ -1,6 +1,5 @@
 """``bench report``: figures, tables and REPORT.md rebuilt from stored runs."""
 
-
 from __future__ import annotations
 
 import argparse

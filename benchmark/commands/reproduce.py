@@ -1,6 +1,5 @@
 """``bench reproduce``: train and evaluate every run of the named experiments, then report."""
 
-
 from __future__ import annotations
 
 import argparse
@@ -27,7 +26,6 @@ from benchmark.reporting.report import build_report
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-
     parser.add_argument("experiments", nargs="+", choices=list_experiments(),
                         help="experiments to reproduce (paper_configs/experiments/)")
     parser.add_argument("--profile", default="quick",
@@ -58,8 +56,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-
-
     console = Console(highlight=False)
     args.command_line = shlex.join(["bench", *sys.argv[1:]])
     if args.jobs < 1:

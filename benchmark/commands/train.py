@@ -1,6 +1,5 @@
 """``bench train``: one run of one algorithm from one posture, optionally evaluated."""
 
-
 from __future__ import annotations
 
 import argparse
@@ -22,9 +21,7 @@ from benchmark.experiments.configs import (
 )
 from benchmark.experiments.evaluation import evaluate_run
 from benchmark.experiments.params_file import load_params_file
-from benchmark.experiments.runs import (
-    RunPaths,
-)
+from benchmark.experiments.runs import RunPaths
 from benchmark.experiments.training import (
     check_stored_config,
     summarise_episodes,
@@ -34,7 +31,6 @@ from benchmark.experiments.training import (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-
     parser.add_argument("algo", choices=ALGORITHM_ORDER, help="algorithm to train")
     parser.add_argument("--scenario", default="fig9c", help="starting posture (default fig9c)")
     parser.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
@@ -73,8 +69,6 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
 
 
 def run(args: argparse.Namespace) -> int:
-
-
     console = Console()
     try:
         config, paths = resolve_from_args(args)

@@ -1,6 +1,5 @@
 """``bench tune``: an optuna study over an algorithm's search space, or its best trial."""
 
-
 from __future__ import annotations
 
 import argparse
@@ -40,7 +39,6 @@ from benchmark.tuning.study import (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-
     parser.add_argument("algo", nargs="?", choices=ALGORITHM_ORDER,
                         help="algorithm to tune (not needed with --best)")
     parser.add_argument("--scenario", default="fig9c", help="starting posture (default fig9c)")
@@ -79,7 +77,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def resolve_tuning(args: argparse.Namespace, study_name: str) -> Tuning:
-
     experiment = training_experiment(args.experiment, args.scenario)
     profile = load_profile(args.profile)
     seeds = tuple(int(s) for s in (args.seeds or profile.seeds))
@@ -94,8 +91,6 @@ def resolve_tuning(args: argparse.Namespace, study_name: str) -> Tuning:
 
 
 def run(args: argparse.Namespace) -> int:
-
-
     console = Console(highlight=False)
     storage_url = args.storage or default_storage(args.runs)
     try:

@@ -2,7 +2,6 @@
 once, longest first, and refused where a finished run was stored under another config.
 """
 
-
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence

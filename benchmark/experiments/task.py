@@ -5,7 +5,6 @@
 depend on where it was executed.
 """
 
-
 from __future__ import annotations
 
 import os

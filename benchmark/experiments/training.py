@@ -129,7 +129,6 @@ class EpisodeLog(BaseCallback):
         return True
 
     def _end_episode(self, info: dict[str, Any]) -> None:
-
         sums = self._sums
         episode_return = sums["r_env"] + sums["r_shape"]
         row = {

@@ -257,7 +257,6 @@ def build_report(rounds: int = 100, seed: int = 0, progress: bool = True) -> str
 
 
 def _report_notes() -> list[str]:
-
     tuning = ExpertTuning()
     return [
         "## How the experts decide",

@@ -112,14 +112,12 @@ def measure_solver(args: argparse.Namespace) -> list[Row]:
 
 
 def _device(name: str) -> Any:
-
     if name == "auto":
         name = "cuda" if torch.cuda.is_available() else "cpu"
     return torch.device(name)
 
 
 def _median_seconds(call: Any, repeats: int, device: Any) -> float:
-
     def sync() -> None:
         if device.type == "cuda":
             torch.cuda.synchronize(device)
@@ -190,8 +188,6 @@ def _number(value: float) -> str:
 
 
 def report_header(args: argparse.Namespace) -> list[str]:
-
-
     return [
         f"command: bench perf algos {' '.join(sys.argv[3:]) if len(sys.argv) > 3 else ''}".strip(),
         f"machine: {cpu_model()}, {os.cpu_count()} logical CPUs, "

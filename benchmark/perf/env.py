@@ -198,7 +198,6 @@ def _per_decision(step: Callable[[int], bool], restart: Callable[[], None],
 
 
 def machine_description() -> str:
-
     cpu = cpu_model()
     affinity = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 

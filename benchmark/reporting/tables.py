@@ -23,7 +23,6 @@ from envs.files import write_atomic
 
 @functools.cache
 def _experiment_scenarios(name: str) -> tuple[str, ...]:
-
     experiment = load_experiment(name)
     assert isinstance(experiment, Experiment), f"{name} trains no runs of its own"
     return tuple(experiment.scenarios)
