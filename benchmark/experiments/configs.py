@@ -20,7 +20,7 @@ import yaml
 from pydantic import BaseModel, Field, ValidationError, field_validator
 
 import algos
-from benchmark.experiments.game import GameError, resolve_game, split_overrides
+from benchmark.experiments.game import GAME_PREFIXES, GameError, resolve_game
 from envs.config_files import (
     ConfigFileError,
     StrictModel,
@@ -331,11 +331,11 @@ def resolve_run(
     if algo not in hyperparams.algorithms:
         raise ConfigError(f"algorithm {algo!r} has no entry in hyperparams.yaml; allowed: "
                           f"{', '.join(hyperparams.algorithms)}")
-    scenario_keys, aircraft_keys, overrides = split_overrides(overrides or {})
+    overrides = dict(overrides or {})
+    game_keys = {key: overrides.pop(key) for key in list(overrides)
+                 if key.startswith(GAME_PREFIXES)}
     try:
-        game = resolve_game(scenario, {
-            **{f"scenario.{key}": value for key, value in scenario_keys.items()},
-            **{f"aircraft.{key}": value for key, value in aircraft_keys.items()}})
+        game = resolve_game(scenario, game_keys)
     except GameError as error:
         raise ConfigError(str(error)) from None
     entry = hyperparams.algorithms[algo]

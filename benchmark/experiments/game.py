@@ -36,6 +36,8 @@ from envs.scenario import (
 
 SCENARIO_PREFIX = "scenario."
 AIRCRAFT_PREFIX = "aircraft."
+GAME_PREFIXES = (SCENARIO_PREFIX, AIRCRAFT_PREFIX)
+"""The ``--set`` keys that name a game rule rather than a hyperparameter or a run key."""
 DIGEST_CHARS = 8
 
 
@@ -65,10 +67,10 @@ class Game:
         shipped = shipped_game(self.scenario.name)
         if shipped is None:
             return self.scenario.name
-        differ = rule_differences(shipped.rules(), self.rules())
+        mine = self.rules()
+        differ = rule_differences(shipped.rules(), mine)
         if not differ:
             return self.scenario.name
-        mine = self.rules()
         changed = {key: mine.get(key) for key in differ}
         text = json.dumps(changed, sort_keys=True, separators=(",", ":"))
         return f"{self.scenario.name}-{hashlib.sha256(text.encode()).hexdigest()[:DIGEST_CHARS]}"

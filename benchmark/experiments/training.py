@@ -281,13 +281,12 @@ def differing_keys(first: RunConfig | dict[str, Any],
 
 def check_stored_config(config: RunConfig, paths: RunPaths) -> None:
     """Refuse to mix a finished run trained under another config with this one."""
-
     if paths.train_done.is_file() and paths.config.is_file():
-        stored = read_json(paths.config)
-        if differing_keys(stored, config):
+        changed = differing_keys(read_json(paths.config), config)
+        if changed:
             raise ConfigError(
                 f"{paths.config}: this finished run was trained with a different config "
-                f"(differs in: {', '.join(differing_keys(stored, config))}); use another "
+                f"(differs in: {', '.join(changed)}); use another "
                 f"--runs folder or delete {paths.root}")
 
 

@@ -25,6 +25,7 @@ from benchmark.experiments.configs import (
     read_yaml,
     validate_model,
 )
+from benchmark.experiments.game import GAME_PREFIXES
 from envs.config_files import StrictModel, config_dir
 
 
@@ -104,7 +105,7 @@ def load_search_space(algo: str, path: Path | str | None = None) -> SearchSpace:
     cls = algos.ALGOS[algo].algorithm_class(entry.minimax)
     names = {key.removeprefix("hyperparams.").split(".")[0]: key
              for key in space
-             if key not in RUN_KEYS and not key.startswith(("scenario.", "aircraft."))}
+             if key not in RUN_KEYS and not key.startswith(GAME_PREFIXES)}
     try:
         algos.check_hyperparameters(algo, cls, dict.fromkeys(names))
     except ValueError as error:
