@@ -34,11 +34,44 @@ LIM_V_MIN = 5
 LIM_V_MAX = 6
 LIM_HARD_DECK = 7
 LIM_BANK_HOLD = 8  # 1.0: the trimmed roll channel holds the bank angle; 0.0: zero roll rate
-N_LIMITS = 9
+LIM_ENERGY = 9  # 1.0: lift limit and drag (the ``energy`` section) in force
+LIM_WING_LOADING = 10  # W/S, N/m^2
+LIM_CL_MAX = 11
+LIM_CD0 = 12
+LIM_INDUCED_K = 13
+LIM_TW_MAX = 14  # thrust / weight at full throttle
+LIM_TW_IDLE = 15  # thrust / weight at idle
+LIM_CD_BRAKE = 16  # drag coefficient the speed brake adds
+LIM_THRUST_LAPSE = 17  # thrust scales with (rho / rho_0) ** this
+N_LIMITS = 18
 
 
 class AircraftConfigError(ConfigFileError):
     """An aircraft config that cannot be used; the message names the file and the field."""
+
+
+class Energy(StrictModel):
+    """Lift limit and drag from a point-mass fighter's polars (docs/reading.md §2, energy).
+
+    With ``enabled`` the normal load factor is held within the lift the wing gives,
+    |n_z| <= rho v^2 C_L,max / (2 W/S), and the axial one is thrust minus drag,
+    n_x = T/W - D/W with D/W = rho v^2 C_D0 / (2 W/S) + 2 k (W/S) n_z^2 / (rho v^2);
+    the n_x actions then set the throttle (full; idle plus speed brake) and trim is the
+    thrust that holds the speed, within those two; thrust falls with altitude as
+    (rho / rho_0) ** thrust_lapse. rho is the ISA density at the aircraft's altitude.
+    Off: n_x and n_z are the load factors of the limits above (no drag).
+    """
+
+    enabled: bool = False
+    wing_loading_n_m2: float = Field(4000.0, gt=0.0, description="W/S")
+    cl_max: float = Field(1.2, gt=0.0, description="maximum lift coefficient")
+    cd0: float = Field(0.02, ge=0.0, description="zero-lift drag coefficient")
+    induced_drag_k: float = Field(0.1, ge=0.0, description="C_D = C_D0 + k C_L^2")
+    thrust_to_weight_max: float = Field(1.0, gt=0.0, description="full throttle T/W")
+    thrust_to_weight_idle: float = Field(0.05, ge=0.0, description="idle T/W")
+    speed_brake_cd: float = Field(0.06, ge=0.0, description="C_D the speed brake adds")
+    thrust_lapse: float = Field(
+        0.7, ge=0.0, description="thrust falls with altitude as (rho / rho_0) ** thrust_lapse")
 
 
 class AircraftLimits(StrictModel):
@@ -58,6 +91,7 @@ class AircraftLimits(StrictModel):
         description="trimmed roll channel holds the bank (mu' = p, docs/reading.md §2) "
                     "instead of p = 0",
     )
+    energy: Energy = Energy()
     sources: dict[str, str] = Field(
         default_factory=dict, description="field name -> where its value comes from"
     )
@@ -91,6 +125,16 @@ class AircraftLimits(StrictModel):
         limits[LIM_V_MAX] = self.v_max
         limits[LIM_HARD_DECK] = self.hard_deck_m
         limits[LIM_BANK_HOLD] = 1.0 if self.bank_hold else 0.0
+        energy = self.energy
+        limits[LIM_ENERGY] = 1.0 if energy.enabled else 0.0
+        limits[LIM_WING_LOADING] = energy.wing_loading_n_m2
+        limits[LIM_CL_MAX] = energy.cl_max
+        limits[LIM_CD0] = energy.cd0
+        limits[LIM_INDUCED_K] = energy.induced_drag_k
+        limits[LIM_TW_MAX] = energy.thrust_to_weight_max
+        limits[LIM_TW_IDLE] = energy.thrust_to_weight_idle
+        limits[LIM_CD_BRAKE] = energy.speed_brake_cd
+        limits[LIM_THRUST_LAPSE] = energy.thrust_lapse
         return limits
 
 
@@ -104,6 +148,7 @@ _VALUE_FIELDS = (
     "v_max",
     "hard_deck_m",
     "bank_hold",
+    "energy",
 )
 
 

@@ -150,3 +150,25 @@ def validate(model: type[BaseModel], data: Any, source: Path | str,
         return model.model_validate(dict(data))
     except ValidationError as problem:
         raise error(format_validation_error(source, problem, model)) from None
+
+
+def set_dotted(data: dict[str, Any], overrides: Mapping[str, Any],
+               error: type[ConfigFileError]) -> dict[str, Any]:
+    """``data`` (a model's dump) with dotted-key overrides set in place (``{"a.b": 1}``).
+
+    Every section named on the way must exist, so a typo names the fields allowed there;
+    the caller validates the result again.
+    """
+    for dotted, value in overrides.items():
+        parts = dotted.split(".")
+        node: Any = data
+        for depth, part in enumerate(parts[:-1]):
+            if not isinstance(node, dict) or part not in node:
+                known = sorted(node) if isinstance(node, dict) else []
+                raise error(f"override '{dotted}': no field '{'.'.join(parts[: depth + 1])}'; "
+                            f"allowed: {known}")
+            node = node[part]
+        if not isinstance(node, dict):
+            raise error(f"override '{dotted}': '{'.'.join(parts[:-1])}' is not a section")
+        node[parts[-1]] = value
+    return data

@@ -154,7 +154,7 @@ class DogfightCore:
         self.physics_dt_s = scenario.timing.physics_dt_s
         self._kernels = ck.build_kernels(jit=backend == "numba")
         self._params = ck.pack_params(scenario, self.limits)
-        self._scales = observation_scales(scenario.observation)
+        self._scales = observation_scales(scenario.observation, self.limits.hard_deck_m)
         self._seed_source = np.random.default_rng(seed)
 
         slots = latency_steps(scenario.sensors, self.physics_dt_s) + 1
@@ -215,7 +215,8 @@ class DogfightCore:
         return self._sensed_views[side]
 
     def observation(self, side: int) -> np.ndarray:
-        """``(N, 14)`` float32 view of ``side`` (itself in the "r" slots); a fresh array."""
+        """``(N, 14)`` float32 view of ``side`` (itself in the "r" slots, or the egocentric
+        view when the scenario's ``observation.kind`` says so); a fresh array."""
         if side not in (RED, BLUE):
             raise ValueError(f"side must be 0 (red) or 1 (blue), got {side!r}")
         out = np.empty((self.n_rounds, OBS_SIZE), dtype=np.float32)

@@ -14,7 +14,8 @@ One physics step of one round, in order:
 3. sensors (:mod:`envs.sensors`): a frame that arrives reports the opponent as it was
    ``latency`` ago, with noise when enabled;
 4. weapon zones on the true geometry, both sides at once: ``min_range <= d <= range`` and
-   ATA <= cone held for ``dwell`` steps scores a hit (1 health); the weapon is then cold for
+   ATA <= cone (and HCA <= the zone's aspect limit, when it has one) held for ``dwell``
+   steps scores a hit (1 health); the weapon is then cold for
    ``cooldown`` steps before a new dwell may start;
 5. end conditions: a side at 0 health or below the hard deck loses; both on the same step is
    a draw; range beyond the escape range is a draw ("disengaged").
@@ -157,8 +158,9 @@ GP_RAND_POSITION = 11
 GP_RAND_ALTITUDE = 12
 GP_RAND_HEADING = 13
 GP_RAND_SPEED = 14
-GP_HEALTH = 15  # red, blue
-GP_INITIAL = 17  # red state, blue state
+GP_ZONE_COS_ASPECT = 15  # cos of the largest HCA a hit allows; below -1 when unlimited
+GP_HEALTH = 16  # red, blue
+GP_INITIAL = 18  # red state, blue state
 N_GAME_PARAMS = GP_INITIAL + 2 * STATE_SIZE
 OFF_LIMITS = N_GAME_PARAMS
 OFF_REWARD = OFF_LIMITS + N_LIMITS
@@ -182,6 +184,8 @@ def pack_params(scenario: Scenario, limits: AircraftLimits) -> np.ndarray:
     params[GP_ZONE_RANGE] = zone.range_m
     params[GP_ZONE_MIN_RANGE] = zone.min_range_m
     params[GP_ZONE_CONE] = math.radians(zone.cone_deg)
+    aspect = zone.aspect_max_deg
+    params[GP_ZONE_COS_ASPECT] = -2.0 if aspect is None else math.cos(math.radians(aspect))
     params[GP_DWELL_STEPS] = max(1, int(round(zone.dwell_s / dt)))
     params[GP_COOLDOWN_STEPS] = int(round(zone.cooldown_s / dt))
     params[GP_GRAVITY] = G
@@ -314,6 +318,7 @@ def advance_round(
     zone_max_sq = params[GP_ZONE_RANGE] ** 2
     zone_min_sq = params[GP_ZONE_MIN_RANGE] ** 2
     cos_cone = math.cos(params[GP_ZONE_CONE])
+    cos_aspect = params[GP_ZONE_COS_ASPECT]
     dwell_steps = int(params[GP_DWELL_STEPS])
     cooldown_steps = int(params[GP_COOLDOWN_STEPS])
     deck = limits[LIM_HARD_DECK]
@@ -348,6 +353,7 @@ def advance_round(
     step = counters[C_STEP]
     red_health = counters[C_HEALTH]
     blue_health = counters[C_HEALTH + 1]
+    health_difference_before = red_health - blue_health
     red_dwell = counters[C_DWELL]
     blue_dwell = counters[C_DWELL + 1]
     red_cooldown = counters[C_COOLDOWN]
@@ -401,6 +407,12 @@ def advance_round(
             threshold = cos_cone * math.sqrt(squared_range)  # ATA <= cone, as cosines
             red_in_zone = frame_along(red_frame, dx, dy, dz) >= threshold
             blue_in_zone = frame_along(blue_frame, -dx, -dy, -dz) >= threshold
+            if cos_aspect >= -1.0 and (red_in_zone or blue_in_zone):
+                # HCA <= aspect_max (the same for both sides): a rear-quarter zone
+                aligned = (red_frame[0] * blue_frame[0] + red_frame[3] * blue_frame[3]
+                           + red_frame[6] * blue_frame[6]) >= cos_aspect
+                red_in_zone = red_in_zone and aligned
+                blue_in_zone = blue_in_zone and aligned
         red_dwell, red_cooldown, red_hit = update_weapon(
             red_dwell, red_cooldown, red_in_zone, dwell_steps, cooldown_steps
         )
@@ -458,6 +470,10 @@ def advance_round(
         state[1, V],
         counters[C_HEALTH],
         counters[C_HEALTH + 1],
+        health_difference_before,
+        red_hits,
+        blue_hits,
+        reason,
         out_f[F_TERMS : F_TERMS + N_REWARD_TERMS, n],
     )
     return outcome != ONGOING
@@ -596,7 +612,10 @@ def _plain_kernels() -> Kernels:
     )
     sensors_py = plain_functions(sensors, ["read_frame", "first_interval", "sense"], {**rng_py})
     reward_py = plain_functions(reward, ["speed_reward", "red_reward"])
-    observation_py = plain_functions(observation, ["observe", "observe_batch"], {**geometry_py})
+    observation_py = plain_functions(
+        observation, ["observe", "observe_egocentric", "observe_batch"],
+        {**geometry_py, "frame_from_angles": dynamics_reference.frame_from_angles},
+    )
     overrides: dict[str, Any] = {
         **rng_py,
         **geometry_py,

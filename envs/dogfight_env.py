@@ -11,7 +11,15 @@ import numpy as np
 from gymnasium import spaces
 
 from envs.info import reset_info, step_info
-from envs.layout import BLUE, F_REWARD, N_ACTIONS, OBS_ANGLE_ENTRIES, OBS_SIZE, RED
+from envs.layout import (
+    BLUE,
+    EGO_UNIT_ENTRIES,
+    F_REWARD,
+    N_ACTIONS,
+    OBS_ANGLE_ENTRIES,
+    OBS_SIZE,
+    RED,
+)
 
 OBS_DIM = OBS_SIZE  # the observation size under the name this module has always exported
 _ANGLE_ENTRIES = OBS_ANGLE_ENTRIES  # angles mapped from [0, pi] onto [-1, 1]
@@ -54,16 +62,20 @@ def resolve_aircraft(aircraft: Any) -> Any:
                     f"{type(aircraft).__name__}")
 
 
-def observation_space() -> spaces.Box:
-    """The 14-dim view of one side: angles (AA, ATA, HCA) lie in [-1, 1]; the rest is unbounded.
+def observation_space(kind: str = "paper") -> spaces.Box:
+    """The 14-dim view of one side: the paper's angles (AA, ATA, HCA), or the egocentric
+    view's sines, cosines and unit line of sight, lie in [-1, 1]; the rest is unbounded.
 
     Speeds and positions are only scaled to *about* [-1, 1] (positions drift without bound
     during a round), so their bounds stay infinite rather than pretend to a range.
     """
+    if kind not in ("paper", "egocentric"):
+        raise ValueError(f"observation kind: allowed 'paper', 'egocentric'; got {kind!r}")
+    bounded = _ANGLE_ENTRIES if kind == "paper" else EGO_UNIT_ENTRIES
     low = np.full(OBS_DIM, -np.inf, dtype=np.float32)
     high = np.full(OBS_DIM, np.inf, dtype=np.float32)
-    low[list(_ANGLE_ENTRIES)] = -1.0
-    high[list(_ANGLE_ENTRIES)] = 1.0
+    low[list(bounded)] = -1.0
+    high[list(bounded)] = 1.0
     return spaces.Box(low, high, dtype=np.float32)
 
 
@@ -206,7 +218,7 @@ class DogfightEnv(gym.Env[np.ndarray, np.int64]):
 
             core = self.core  # a bad rate fails here, not at reset
             steps_per_frame(record_rate_hz, core.physics_dt_s, core.physics_steps_per_decision)
-        self.observation_space = observation_space()
+        self.observation_space = observation_space(self.scenario.observation.kind)
         self.action_space = spaces.Discrete(N_ACTIONS)
         self._red_action = np.zeros(1, dtype=np.int64)
         self._round_seed: int | None = None

@@ -16,6 +16,7 @@ from collections.abc import MutableSequence, Sequence
 
 import numpy as np
 
+from envs import maneuvers
 from envs.aircraft import (
     LIM_BANK_HOLD,
     LIM_NX_MAX,
@@ -58,6 +59,12 @@ from envs.layout import (
     Y,
 )
 from envs.maneuvers import COS_GAMMA_FLOOR, COS_GAMMA_FLOOR_SQ
+from envs.pure_python import plain_functions
+
+# The lift limit and drag (off in the default aircraft), the same source run as Python.
+energy_controls = plain_functions(maneuvers, ["_clip", "isa_density", "energy_controls"])[
+    "energy_controls"
+]
 
 State = tuple[float, float, float, float, float, float, float]
 
@@ -225,6 +232,7 @@ def maneuver_controls(
         nx = nx_set
     if not math.isnan(nz_set):
         nz = nz_set
+    nx, nz = energy_controls(nx_set, nx, nz, math.sin(state[GAMMA]), state[H], state[V], limits)
     if limits[LIM_BANK_HOLD] != 0.0:
         p_max = limits[LIM_P_MAX]
         p = min(max(p + bank_hold_rate(state, nz, g), -p_max), p_max)
@@ -385,6 +393,7 @@ def frame_law_controls(
     frame: Sequence[float],
     limits: Sequence[float],
     g: float,
+    h: float = 0.0,
 ) -> tuple[float, float, float]:
     """The law read off a frame; as :func:`envs.maneuvers.frame_law_controls`."""
     sg = -float(frame[6])
@@ -394,6 +403,7 @@ def frame_law_controls(
     edge = limits[LIM_NZ_MAX] if cg_sq > 0.0 else 0.0  # knife edge (or exactly vertical)
     ratio = cg_sq / c22 if c22 != 0.0 else edge
     nz = min(max(ratio, limits[LIM_NZ_MIN]), limits[LIM_NZ_MAX]) if math.isnan(nz_set) else nz_set
+    nx, nz = energy_controls(nx_set, nx, nz, sg, h, v, limits)
     hold = 0.0
     if limits[LIM_BANK_HOLD] != 0.0:
         tilt = float(frame[7]) * sg / max(cg_sq, COS_GAMMA_FLOOR_SQ) * (g / max(v, V_FLOOR))
@@ -404,11 +414,12 @@ def frame_law_controls(
 
 
 def frame_controls(
-    action: int, v: float, frame: Sequence[float], limits: Sequence[float], g: float = G
+    action: int, v: float, frame: Sequence[float], limits: Sequence[float], g: float = G,
+    h: float = 0.0,
 ) -> tuple[float, float, float]:
     """``(n_x, n_z, p)`` read off a velocity frame; as :func:`envs.maneuvers.frame_controls`."""
     nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
-    return frame_law_controls(nx_set, nz_set, p_set, v, frame, limits, g)
+    return frame_law_controls(nx_set, nz_set, p_set, v, frame, limits, g, h)
 
 
 def frame_law_step(
@@ -422,7 +433,8 @@ def frame_law_step(
     g: float,
 ) -> None:
     """One step with setpoints on a carried frame; as :func:`envs.maneuvers.frame_law_step`."""
-    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, float(state[V]), frame, limits, g)
+    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, float(state[V]), frame, limits, g,
+                                   float(state[H]))
     frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 

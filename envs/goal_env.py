@@ -31,16 +31,16 @@ from envs.scenario import GoalConfig
 GOAL_DIM = 3
 
 
-def goal_observation_space() -> spaces.Dict:
-    """``observation`` (14) plus ``achieved_goal`` and ``desired_goal`` (3 each)."""
+def goal_observation_space(kind: str = "paper") -> spaces.Dict:
+    """``observation`` (14, of the given kind) plus ``achieved_goal`` and ``desired_goal``
+    (3 each)."""
     goal_box = spaces.Box(
         low=np.zeros(GOAL_DIM, np.float32),
         high=np.array([np.inf, 1.0, 1.0], np.float32),
         dtype=np.float32,
     )
-    return spaces.Dict(
-        {"observation": observation_space(), "achieved_goal": goal_box, "desired_goal": goal_box}
-    )
+    return spaces.Dict({"observation": observation_space(kind), "achieved_goal": goal_box,
+                        "desired_goal": goal_box})
 
 
 def weapon_zone(scenario: Any) -> tuple[float, float, float]:
@@ -157,7 +157,7 @@ class DogfightGoalEnv(DogfightEnv):
                  **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.goal_reward = GoalReward.for_scenario(self.scenario, goal)
-        self.observation_space = goal_observation_space()
+        self.observation_space = goal_observation_space(self.scenario.observation.kind)
         self._desired_goal = self.goal_reward.desired_goal.copy()
 
     def compute_reward(self, achieved_goal: Any, desired_goal: Any, info: Any) -> Any:

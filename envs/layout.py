@@ -49,6 +49,25 @@ OBS_SIZE = len(OBS_NAMES)
 # The entries that are angles mapped from [0, pi] onto [-1, 1].
 OBS_ANGLE_ENTRIES: tuple[int, ...] = (OBS_AA_R, OBS_AA_B, OBS_ATA_R, OBS_ATA_B, OBS_HCA)
 
+# The egocentric view (``observation.kind: egocentric``): own attitude, and the opponent in
+# own axes (forward, right wing, down), so that left and right, upright and inverted differ.
+EGO_NAMES: tuple[str, ...] = (
+    "v_own", "sin_gamma", "cos_gamma", "sin_bank", "cos_bank",
+    "los_forward", "los_right", "los_down",
+    "v_opp_forward", "v_opp_right", "v_opp_down",
+    "range", "closure", "height_above_deck",
+)  # fmt: skip
+(
+    EGO_V, EGO_SIN_GAMMA, EGO_COS_GAMMA, EGO_SIN_BANK, EGO_COS_BANK,
+    EGO_LOS_F, EGO_LOS_R, EGO_LOS_D, EGO_VOPP_F, EGO_VOPP_R, EGO_VOPP_D,
+    EGO_RANGE, EGO_CLOSURE, EGO_HEIGHT,
+) = range(len(EGO_NAMES))  # fmt: skip
+# Entries bounded to [-1, 1] exactly: sines, cosines and the unit line of sight.
+EGO_UNIT_ENTRIES: tuple[int, ...] = tuple(range(EGO_SIN_GAMMA, EGO_LOS_D + 1))
+# Both views have the same size, so the spaces and buffers of every algorithm agree.
+assert len(EGO_NAMES) == OBS_SIZE
+OBSERVATION_KINDS: tuple[str, ...] = ("paper", "egocentric")
+
 # ---- red's reward terms per decision (envs.reward) --------------------------------------
 REWARD_TERMS: tuple[str, ...] = ("r_env", "r_a", "r_d", "r_v", "r_blood", "r_shape")
 TERM_ENV, TERM_A, TERM_D, TERM_V, TERM_BLOOD, TERM_SHAPE = range(len(REWARD_TERMS))

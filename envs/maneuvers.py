@@ -33,13 +33,22 @@ from numba import njit
 from envs import aircraft, dynamics, layout
 from envs.aircraft import (
     LIM_BANK_HOLD,
+    LIM_CD0,
+    LIM_CD_BRAKE,
+    LIM_CL_MAX,
+    LIM_ENERGY,
+    LIM_INDUCED_K,
     LIM_NX_MAX,
     LIM_NX_MIN,
     LIM_NZ_MAX,
     LIM_NZ_MIN,
     LIM_P_MAX,
+    LIM_THRUST_LAPSE,
+    LIM_TW_IDLE,
+    LIM_TW_MAX,
     LIM_V_MAX,
     LIM_V_MIN,
+    LIM_WING_LOADING,
 )
 from envs.dynamics import DT, V_FLOOR, G, euler_step_limited, frame_step
 from envs.kernel_cache import refresh_stale_caches
@@ -58,11 +67,13 @@ from envs.layout import (
     ROLL_RIGHT,
     STATE_SIZE,
     STEADY,
+    H,
     V,
 )
 
 COS_GAMMA_FLOOR = 1e-12  # keeps tan(gamma) finite at the vertical; the roll limit bounds it
 COS_GAMMA_FLOOR_SQ = COS_GAMMA_FLOOR * COS_GAMMA_FLOOR
+SEA_LEVEL_DENSITY = 1.225  # ISA, kg/m^3
 
 N_MANEUVERS = N_ACTIONS  # the name this module has always given the action count
 _BAD_ACTION = f"maneuver action must be in 0..{N_ACTIONS - 1}"
@@ -76,6 +87,43 @@ def _clip(value: float, low: float, high: float) -> float:
     if value > high:
         return high
     return value
+
+
+@njit(cache=True, inline="always")
+def isa_density(altitude: float) -> float:
+    """ISA air density (kg/m^3): troposphere lapse to 11 km, isothermal above."""
+    if altitude < 11000.0:
+        return SEA_LEVEL_DENSITY * (1.0 - 2.25577e-5 * altitude) ** 4.25588
+    return 0.36392 * math.exp(-(altitude - 11000.0) / 6341.62)
+
+
+@njit(cache=True, inline="always")
+def energy_controls(
+    nx_set: float, nx: float, nz: float, sin_gamma: float, h: float, v: float,
+    limits: np.ndarray,
+) -> tuple[float, float]:
+    """``(n_x, n_z)`` under the lift limit and drag (``envs.aircraft.Energy``); unchanged
+    when the limits have it off. ``nx_set`` is the action's setpoint (NaN: trimmed)."""
+    if limits[LIM_ENERGY] == 0.0:
+        return nx, nz
+    wing_loading = limits[LIM_WING_LOADING]
+    rho = isa_density(h)
+    q = 0.5 * rho * v * v
+    if q < 1e-9:
+        q = 1e-9
+    lift = q * limits[LIM_CL_MAX] / wing_loading
+    nz = _clip(nz, -lift, lift)
+    drag = q * limits[LIM_CD0] / wing_loading + limits[LIM_INDUCED_K] * nz * nz * wing_loading / q
+    lapse = (rho / SEA_LEVEL_DENSITY) ** limits[LIM_THRUST_LAPSE]
+    full = limits[LIM_TW_MAX] * lapse
+    idle = limits[LIM_TW_IDLE] * lapse
+    if math.isnan(nx_set):
+        thrust = _clip(sin_gamma + drag, idle, full)
+    elif nx_set > 0.0:
+        thrust = full
+    else:
+        thrust = idle - q * limits[LIM_CD_BRAKE] / wing_loading
+    return thrust - drag, nz
 
 
 @njit(cache=True, fastmath=False)
@@ -113,6 +161,7 @@ def maneuver_controls(
         nx = nx_set
     if not math.isnan(nz_set):
         nz = nz_set
+    nx, nz = energy_controls(nx_set, nx, nz, math.sin(state[GAMMA]), state[H], state[V], limits)
     if limits[LIM_BANK_HOLD] != 0.0:
         p = _clip(p + bank_hold_rate(state, nz, g), -limits[LIM_P_MAX], limits[LIM_P_MAX])
     return nx, nz, p
@@ -165,8 +214,10 @@ def frame_law_controls(
     frame: np.ndarray,
     limits: np.ndarray,
     g: float,
+    h: float = 0.0,
 ) -> tuple[float, float, float]:
-    """The manoeuvre law of :func:`maneuver_controls` read off a carried velocity frame.
+    """The manoeuvre law of :func:`maneuver_controls` read off a carried velocity frame
+    (``h``: the altitude, read only by the energy terms).
 
     ``(nx_set, nz_set, p_set)`` come from :func:`maneuver_setpoints`. With ``C`` the frame
     (:func:`envs.dynamics.frame_from_angles`): sin(gamma) = -C20, cos(gamma)^2 = C00^2 +
@@ -184,6 +235,7 @@ def frame_law_controls(
     edge = limits[LIM_NZ_MAX] if cg_sq > 0.0 else 0.0
     ratio = cg_sq / c22 if c22 != 0.0 else edge
     nz = _clip(ratio, limits[LIM_NZ_MIN], limits[LIM_NZ_MAX]) if math.isnan(nz_set) else nz_set
+    nx, nz = energy_controls(nx_set, nx, nz, sg, h, v, limits)
     # bank hold: -nz * (C21 sin(gamma) / cos(gamma)^2) * (g / v), the bracket ahead of nz
     cg_hold = cg_sq if cg_sq > COS_GAMMA_FLOOR_SQ else COS_GAMMA_FLOOR_SQ
     v_hold = v if v > V_FLOOR else V_FLOOR
@@ -195,11 +247,11 @@ def frame_law_controls(
 
 @njit(cache=True, inline="always")
 def frame_controls(
-    action: int, v: float, frame: np.ndarray, limits: np.ndarray, g: float = G
+    action: int, v: float, frame: np.ndarray, limits: np.ndarray, g: float = G, h: float = 0.0
 ) -> tuple[float, float, float]:
     """``(n_x, n_z, p)`` of manoeuvre ``action`` read off a carried velocity frame."""
     nx_set, nz_set, p_set = maneuver_setpoints(action, limits)
-    return frame_law_controls(nx_set, nz_set, p_set, v, frame, limits, g)
+    return frame_law_controls(nx_set, nz_set, p_set, v, frame, limits, g, h)
 
 
 @njit(cache=True, inline="always")
@@ -218,7 +270,7 @@ def frame_law_step(
     Position and speed in ``state`` (speed held within the limits), attitude in ``frame``
     (:func:`envs.dynamics.frame_step`); ``state``'s angles are not touched.
     """
-    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, state[V], frame, limits, g)
+    nx, nz, p = frame_law_controls(nx_set, nz_set, p_set, state[V], frame, limits, g, state[H])
     frame_step(state, frame, nx, nz, p, dt, g, limits[LIM_V_MIN], limits[LIM_V_MAX])
 
 

@@ -51,7 +51,7 @@ class DogfightParallelEnv(ParallelEnv[str, np.ndarray, int]):
                                  aircraft=resolve_aircraft(aircraft))
         self.possible_agents = list(AGENTS)
         self.agents: list[str] = []
-        self._observation_space = observation_space()
+        self._observation_space = observation_space(self.scenario.observation.kind)
         self._action_space = spaces.Discrete(N_ACTIONS)
         self._np_random: np.random.Generator | None = None
         self._actions = (np.zeros(1, np.int64), np.zeros(1, np.int64))

@@ -3,6 +3,8 @@
     r = r_env + r_shape,   r_shape = w_a r_a + w_d r_d + w_v r_v + r_blood
 
 - ``r_env``: +r0 when red wins during the decision, -r0 when it loses (crash included).
+  ``env_reading: per_hit`` reads Eq. (11) as a zone reward instead: +r0 for each hit red
+  scores, -r0 for each it takes, and +-r0 when a side crashes (a kill pays through its hits).
 - ``r_a = 1 - (ATA_r + AA_r) / (2 pi)`` at the end of the decision (1 on blue's tail).
 - ``r_d = (d_t - d_{t+1}) / (v_r dt)``: closure over the decision, normalised by the
   distance red covers (``v_r`` at the start of the decision). Interpretation: the paper
@@ -10,7 +12,9 @@
   ``(v_r dt) / (d_t - d_{t+1})`` (0 when the range does not change).
 - ``r_v``: Eq. (14) on a speed ratio q: 0.1 below 0.6, q - 0.5 up to 1.5, 1 above. The
   default q is red's speed over blue's; ``literal`` uses the printed v_b / v_r.
-- ``r_blood = health_r - health_b`` after the decision.
+- ``r_blood = health_r - health_b`` after the decision; ``blood_reading: change`` pays its
+  change over the decision instead (+1 for a hit scored, -1 for one taken).
+- ``shaping_scale`` multiplies ``w_a r_a + w_d r_d + w_v r_v`` (1: the paper's sum).
 - weights ``near`` when the final range is below ``switch_range_m``, else ``far``.
 
 Parameters come packed by :func:`reward_params` (layout ``REW_*``) so the physics loop can
@@ -33,7 +37,7 @@ from envs.layout import (  # noqa: F401  (REWARD_TERMS: importable from here too
     TERM_SHAPE,
     TERM_V,
 )
-from envs.outcomes import BLUE_WIN, RED_WIN
+from envs.outcomes import BLUE_WIN, REASON_CRASH, RED_WIN
 from envs.scenario import Reward
 
 REW_R0 = 0
@@ -47,7 +51,10 @@ REW_SWITCH_RANGE = 7
 REW_LITERAL_SPEED_RATIO = 8
 REW_DECISION_S = 9
 REW_PRINTED_DISTANCE = 10
-N_REWARD_PARAMS = 11
+REW_PER_HIT = 11
+REW_BLOOD_CHANGE = 12
+REW_SHAPING_SCALE = 13
+N_REWARD_PARAMS = 14
 
 
 def reward_params(reward: Reward, decision_period_s: float) -> np.ndarray:
@@ -64,6 +71,9 @@ def reward_params(reward: Reward, decision_period_s: float) -> np.ndarray:
     params[REW_LITERAL_SPEED_RATIO] = 1.0 if reward.speed_ratio == "literal" else 0.0
     params[REW_DECISION_S] = decision_period_s
     params[REW_PRINTED_DISTANCE] = 1.0 if reward.distance_reading == "printed" else 0.0
+    params[REW_PER_HIT] = 1.0 if reward.env_reading == "per_hit" else 0.0
+    params[REW_BLOOD_CHANGE] = 1.0 if reward.blood_reading == "change" else 0.0
+    params[REW_SHAPING_SCALE] = reward.shaping_scale
     return params
 
 
@@ -90,11 +100,23 @@ def red_reward(
     blue_speed: float,
     red_health: int,
     blue_health: int,
+    health_difference_before: int,
+    red_hits: int,
+    blue_hits: int,
+    reason: int,
     terms: np.ndarray,
 ) -> float:
-    """Write the six terms (``REWARD_TERMS`` order) into ``terms``; return the total."""
+    """Write the six terms (``REWARD_TERMS`` order) into ``terms``; return the total.
+
+    ``health_difference_before`` is ``health_r - health_b`` at the start of the decision,
+    ``red_hits``/``blue_hits`` the hits of the decision, ``reason`` how the round ended.
+    """
     r_env = 0.0
-    if outcome == RED_WIN:
+    if params[REW_PER_HIT] != 0.0:
+        r_env = params[REW_R0] * (red_hits - blue_hits)
+        if reason == REASON_CRASH:
+            r_env += params[REW_R0] if outcome == RED_WIN else -params[REW_R0]
+    elif outcome == RED_WIN:
         r_env = params[REW_R0]
     elif outcome == BLUE_WIN:
         r_env = -params[REW_R0]
@@ -112,6 +134,8 @@ def red_reward(
     else:
         r_v = speed_reward(red_speed / blue_speed)
     r_blood = float(red_health - blue_health)
+    if params[REW_BLOOD_CHANGE] != 0.0:
+        r_blood -= health_difference_before
     if range_after < params[REW_SWITCH_RANGE]:
         w_a = params[REW_NEAR_A]
         w_d = params[REW_NEAR_D]
@@ -120,7 +144,7 @@ def red_reward(
         w_a = params[REW_FAR_A]
         w_d = params[REW_FAR_D]
         w_v = params[REW_FAR_V]
-    r_shape = w_a * r_a + w_d * r_d + w_v * r_v + r_blood
+    r_shape = params[REW_SHAPING_SCALE] * (w_a * r_a + w_d * r_d + w_v * r_v) + r_blood
     terms[TERM_ENV] = r_env
     terms[TERM_A] = r_a
     terms[TERM_D] = r_d

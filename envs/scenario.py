@@ -35,6 +35,7 @@ from envs.config_files import (
     config_dir,
     read_yaml,
     resolve_config,
+    set_dotted,
     validate,
 )
 
@@ -118,7 +119,8 @@ class Timing(StrictModel):
 
 
 class WeaponZone(StrictModel):
-    """A hit needs ``min_range_m <= d <= range_m`` and ATA <= ``cone_deg`` held ``dwell_s``.
+    """A hit needs ``min_range_m <= d <= range_m``, ATA <= ``cone_deg`` (and HCA <=
+    ``aspect_max_deg`` when set) held ``dwell_s``.
 
     After a hit the weapon is cold for ``cooldown_s``; only then does a new dwell start.
     """
@@ -126,6 +128,10 @@ class WeaponZone(StrictModel):
     range_m: float = Field(gt=0.0)
     min_range_m: float = Field(0.0, ge=0.0)
     cone_deg: float = Field(gt=0.0, le=180.0)
+    aspect_max_deg: float | None = Field(
+        None, gt=0.0, le=180.0,
+        description="Eq. (11)'s beta_r < 30 deg: the angle between the two velocity vectors "
+        "(HCA) must stay below this for a hit (a rear-quarter zone); None: no aspect term")
     dwell_s: float = Field(ge=0.0)
     cooldown_s: float = Field(ge=0.0)
     note: str = ""
@@ -235,6 +241,14 @@ class Reward(StrictModel):
     switch_range_m: float = Field(gt=0.0)
     speed_ratio: Literal["own_over_opponent", "literal"] = "own_over_opponent"
     distance_reading: Literal["closure", "printed"] = "closure"
+    env_reading: Literal["kill", "per_hit"] = Field(
+        "kill", description="kill: r0 at the end of a round won or lost; per_hit: r0 for each "
+        "hit scored, -r0 for each taken, and +-r0 for a crash (Eq. 11 as a zone reward)")
+    blood_reading: Literal["level", "change"] = Field(
+        "level", description="level: health_r - health_b every decision; change: its change "
+        "over the decision")
+    shaping_scale: float = Field(
+        1.0, ge=0.0, description="multiplies w_a r_a + w_d r_d + w_v r_v (not r_blood)")
     episode_return_bounds: tuple[float, float]
 
     @field_validator("episode_return_bounds")
@@ -248,8 +262,12 @@ class Reward(StrictModel):
 
 
 class ObservationScales(StrictModel):
-    """Affine maps that put each observed quantity at about [-1, 1]."""
+    """Which view a side gets (``kind``) and the affine maps that put each observed quantity
+    at about [-1, 1]."""
 
+    kind: Literal["paper", "egocentric"] = Field(
+        "paper", description="paper: the 14-dim list of Section 3.2.1; egocentric: own "
+        "attitude and the opponent in own axes (envs.observation)")
     position_scale_m: float = Field(10000.0, gt=0.0)
     altitude_center_m: float = 6000.0
     altitude_scale_m: float = Field(6000.0, gt=0.0)
@@ -385,19 +403,5 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any]) -> Scenari
 
     The result is validated again, so an override obeys the same rules as the file.
     """
-    data = scenario.model_dump()
-    for dotted, value in overrides.items():
-        parts = dotted.split(".")
-        node: Any = data
-        for depth, part in enumerate(parts[:-1]):
-            if not isinstance(node, dict) or part not in node:
-                known = sorted(node) if isinstance(node, dict) else []
-                raise ScenarioError(
-                    f"override '{dotted}': no field '{'.'.join(parts[: depth + 1])}'; "
-                    f"allowed: {known}"
-                )
-            node = node[part]
-        if not isinstance(node, dict):
-            raise ScenarioError(f"override '{dotted}': '{'.'.join(parts[:-1])}' is not a section")
-        node[parts[-1]] = value
+    data = set_dotted(scenario.model_dump(), overrides, ScenarioError)
     return scenario_from_dict(data, source=f"scenario {scenario.name!r} with overrides")

@@ -75,7 +75,7 @@ class DogfightVectorEnv(VectorEnv):
         self.core = DogfightCore(self.scenario, n_rounds=self.num_envs,
                                  backend=backend, aircraft=resolve_aircraft(aircraft))
         self.opponent = make_opponent(opponent, self.num_envs, seed=0)
-        self.single_observation_space = observation_space()
+        self.single_observation_space = observation_space(self.scenario.observation.kind)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.single_action_space = spaces.Discrete(N_ACTIONS)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -146,7 +146,7 @@ class DogfightGoalVectorEnv(DogfightVectorEnv):
     def __init__(self, num_envs: int = 1, goal: Any = None, **kwargs: Any) -> None:
         super().__init__(num_envs=num_envs, **kwargs)
         self.goal_reward = GoalReward.for_scenario(self.scenario, goal)
-        self.single_observation_space = goal_observation_space()
+        self.single_observation_space = goal_observation_space(self.scenario.observation.kind)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._desired_goal = np.tile(self.goal_reward.desired_goal, (self.num_envs, 1))
 

@@ -12,6 +12,11 @@ quick:
   timesteps: 20000
   seeds: [0, 1, 2]
   evaluation_rounds: 100
+ablation:
+  description: the ablations' own budget (50,000 decisions per run), 3 seeds (about 2.5 h on 2 cores)
+  timesteps: null
+  seeds: [0, 1, 2]
+  evaluation_rounds: 100
 paper:
   description: the paper's scale, about 1000 episodes of up to 300 decisions per run (docs/reading.md §9)
   timesteps: null

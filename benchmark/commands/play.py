@@ -1,4 +1,8 @@
-"""``bench play``: rounds between two policies, their score, and the experts' report."""
+"""``bench play``: rounds between two policies, their score, and the experts' report.
+
+A side is an expert (``envs.experts.EXPERT_NAMES``) or a kept agent, ``agent:PATH``
+(a directory written by ``benchmark.matches.agents.export_agent``, or its ``model.zip``).
+"""
 
 from __future__ import annotations
 
@@ -8,12 +12,16 @@ import sys
 
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from benchmark.matches.play import (
+    AGENT_PREFIX,
     SIDE_NAMES,
     MatchResult,
     build_report,
+    is_agent,
+    make_player,
     play_match,
     resolve_scenario,
 )
@@ -30,15 +38,16 @@ def render_match(result: MatchResult) -> None:
     """Print the score as a rich table and a few lines."""
 
     table = Table(
-        title=(f"{result.scenario}: red {result.red} vs blue {result.blue}, "
+        title=(f"{result.scenario}: red {escape(result.red)} vs blue {escape(result.blue)}, "
                f"{result.rounds} rounds, seed {result.seed}, "
                f"weapon zone {result.weapon_zone}")
     )
     for column in ("side", "policy", "wins", "losses", "draws", "crashes", "hits scored"):
-        table.add_column(column, justify="left" if column in ("side", "policy") else "right")
+        table.add_column(column, justify="left" if column in ("side", "policy") else "right",
+                         overflow="fold" if column == "policy" else "ellipsis")
     for side, name in ((RED, result.red), (BLUE, result.blue)):
         table.add_row(
-            SIDE_NAMES[side], name, str(result.wins(side)), str(result.wins(1 - side)),
+            SIDE_NAMES[side], escape(name), str(result.wins(side)), str(result.wins(1 - side)),
             str(result.draws), str(result.crashes(side)), str(int(result.hits[:, side].sum())),
         )
     console = Console()
@@ -53,10 +62,22 @@ def render_match(result: MatchResult) -> None:
 
 
 # ---------------------------------------------------------------------------- CLI
+def player_spec(value: str) -> str:
+    """An expert's name or ``agent:PATH`` (the path is checked when the match starts)."""
+    if value in EXPERT_NAMES or value.startswith(AGENT_PREFIX):
+        return value
+    raise argparse.ArgumentTypeError(
+        f"invalid choice: {value!r} (choose from {', '.join(EXPERT_NAMES)}, or "
+        f"{AGENT_PREFIX}PATH)")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sides = f"an expert ({', '.join(EXPERT_NAMES)}) or {AGENT_PREFIX}PATH, a kept agent"
     parser.add_argument("--scenario", default="fig9c", help="scenario name or YAML path")
-    parser.add_argument("--red", default="expert", choices=EXPERT_NAMES, help="red's expert")
-    parser.add_argument("--blue", default="pursuit", choices=EXPERT_NAMES, help="blue's expert")
+    parser.add_argument("--red", default="expert", type=player_spec, metavar="POLICY",
+                        help=f"red's policy: {sides} (default expert)")
+    parser.add_argument("--blue", default="pursuit", type=player_spec, metavar="POLICY",
+                        help=f"blue's policy: {sides} (default pursuit)")
     parser.add_argument("--rounds", type=int, default=100, help="rounds played (default 100)")
     parser.add_argument("--seed", type=int, default=0, help="round i is seeded seed + i")
     parser.add_argument("--weapon-zone", default=None,
@@ -101,8 +122,18 @@ def run(args: argparse.Namespace) -> int:
         except ValueError as error:
             print(f"bench play: --acmi-rate: {error}", file=sys.stderr)
             return 2
+    players = []
+    for side, flag, spec in ((RED, "--red", args.red), (BLUE, "--blue", args.blue)):
+        if not is_agent(spec):
+            players.append(spec)
+            continue
+        try:
+            players.append(make_player(spec, args.rounds, args.seed, side, scenario))
+        except ValueError as error:  # AgentError: a bad path; else another game's agent
+            print(f"bench play: {flag}: {error}", file=sys.stderr)
+            return 2
     result = play_match(
-        scenario, args.red, args.blue, args.rounds, args.seed,
+        scenario, players[RED], players[BLUE], args.rounds, args.seed,
         record_round=args.acmi_round if args.acmi else None, backend=args.backend,
         record_rate_hz=args.acmi_rate,
     )

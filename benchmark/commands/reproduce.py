@@ -13,6 +13,7 @@ from rich.console import Console
 
 from benchmark.commands.console import print_error
 from benchmark.experiments.configs import (
+    ALGORITHM_ORDER,
     ConfigError,
     list_experiments,
     load_profile,
@@ -51,6 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", type=Path, action="append", default=[], metavar="FILE",
                         help="tuned values of one algorithm (bench tune --best), applied to "
                              "its runs; repeatable, one file per algorithm; --set wins")
+    parser.add_argument("--variants", nargs="+", default=None, metavar="NAME",
+                        help="only these variants of experiments that list variants "
+                             "(ablations.yaml); default: all")
+    parser.add_argument("--algorithms", nargs="+", default=None, metavar="ALGO",
+                        choices=ALGORITHM_ORDER,
+                        help="only the runs of these algorithms; default: every one the "
+                             "experiments list")
     parser.add_argument("--no-report", action="store_true",
                         help="train and evaluate only; build the report later with bench report")
 
@@ -70,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
         seeds = list(args.seeds) if args.seeds else list(load_profile(args.profile).seeds)
         planned = plan_runs(args.experiments, args.profile, seeds, args.runs,
                             parse_overrides(args.overrides),
-                            overrides_by_algorithm(args.params))
+                            overrides_by_algorithm(args.params), args.variants,
+                            args.algorithms)
     except ConfigError as error:
         print_error(console, error)
         return 2

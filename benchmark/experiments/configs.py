@@ -37,7 +37,7 @@ ALGORITHM_ORDER: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "l
 ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 # Keys of a run config that `--set` may change besides the algorithm's hyperparameters.
 RUN_KEYS: tuple[str, ...] = (
-    "timesteps", "checkpoint_every", "minimax", "opponent",
+    "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
     "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
 )
 
@@ -100,8 +100,25 @@ def _check_scenario(name: str) -> str:
     return name
 
 
+class Variant(StrictModel):
+    """A named reading of an experiment: ``--set`` overrides (game rules, run keys,
+    hyperparameters) applied to its runs, optionally to some of its algorithms only."""
+
+    description: str = ""
+    set: dict[str, Any] = Field(default_factory=dict)
+    algorithms: list[str] | None = None
+
+    @field_validator("algorithms")
+    @classmethod
+    def _known_algorithms(cls, value: list[str] | None) -> list[str] | None:
+        for name in value or []:
+            _known(name, ALGORITHM_ORDER, "algorithm")
+        return value
+
+
 class Experiment(StrictModel):
-    """An experiment that trains runs: algorithms x scenarios, each over the profile's seeds."""
+    """An experiment that trains runs: algorithms x scenarios (x variants), each over the
+    profile's seeds."""
 
     name: str
     description: str = ""
@@ -111,6 +128,22 @@ class Experiment(StrictModel):
     timesteps: int = Field(gt=0)
     checkpoint_every: int = Field(gt=0)
     evaluation: Evaluation
+    variants: dict[str, Variant] = Field(default_factory=dict)
+
+    @field_validator("variants")
+    @classmethod
+    def _variant_names(cls, value: dict[str, Variant]) -> dict[str, Variant]:
+        for name in value:
+            if not name or not all(c.isalnum() or c in "_-" for c in name):
+                raise ValueError(f"variant name {name!r}: use letters, digits, '_' and '-'")
+        return value
+
+    def variants_of(self, algo: str) -> list[str | None]:
+        """The variants that train ``algo`` (``[None]``: the experiment has none)."""
+        if not self.variants:
+            return [None]
+        return [name for name, variant in self.variants.items()
+                if variant.algorithms is None or algo in variant.algorithms]
 
     @field_validator("algorithms")
     @classmethod
@@ -165,6 +198,8 @@ class RunConfig(StrictModel):
     its numbers. Made by :func:`resolve_run`; read back by ``RunPaths.load_config``."""
 
     experiment: str
+    variant: str | None = None
+    """The experiment's variant (``variants`` of its file) the run was trained under."""
     algo: str
     scenario: str
     """The run's label: the scenario's name, plus a digest of the game rules that differ
@@ -181,12 +216,35 @@ class RunConfig(StrictModel):
     minimax: bool
     hyperparams: dict[str, Any]
     evaluation: Evaluation
+    opponent_curriculum: list[tuple[int, str]] | None = None
+    """``[[from_timestep, opponent], ...]``: the training opponent from each step on
+    (``opponent`` before the first); None: ``opponent`` throughout."""
+
+    @field_validator("opponent_curriculum")
+    @classmethod
+    def _curriculum(cls, value: list[tuple[int, str]] | None) -> list[tuple[int, str]] | None:
+        if value is None:
+            return None
+        steps = [step for step, _ in value]
+        if any(step < 0 for step in steps) or steps != sorted(steps):
+            raise ValueError(f"opponent_curriculum: steps must be >= 0 and increasing, got "
+                             f"{steps}")
+        for _, name in value:
+            _known(name, EXPERT_NAMES, "opponent")
+        return value
+
+    @property
+    def group(self) -> str:
+        """The experiment's directory: ``<experiment>`` or ``<experiment>.<variant>``."""
+        return self.experiment if self.variant is None else f"{self.experiment}.{self.variant}"
 
     def as_json(self) -> dict[str, Any]:
-        """The config as ``config.json`` stores it."""
+        """The config as ``config.json`` stores it (keys that are unset are left out, so
+        configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
-        if data["game"] is None:
-            del data["game"]
+        for key in ("game", "variant", "opponent_curriculum"):
+            if data[key] is None:
+                del data[key]
         return data
 
     def build_arguments(self) -> dict[str, Any]:
@@ -315,6 +373,7 @@ def resolve_run(
     profile: Profile,
     hyperparams: HyperparamsFile,
     overrides: Mapping[str, Any] | None = None,
+    variant: str | None = None,
 ) -> RunConfig:
     """The config of one run (stored as its ``config.json``).
 
@@ -325,12 +384,18 @@ def resolve_run(
     :mod:`benchmark.experiments.game`). ``scenario`` is a name or a path; the config's
     ``scenario`` is the run's label (the name, plus a digest of the rules that differ from
     the shipped scenario of that name) and ``game`` holds every rule the run is trained
-    under.
+    under. ``variant`` names one of the experiment's variants: its overrides come first,
+    ``overrides`` win over them.
     """
 
     if algo not in hyperparams.algorithms:
         raise ConfigError(f"algorithm {algo!r} has no entry in hyperparams.yaml; allowed: "
                           f"{', '.join(hyperparams.algorithms)}")
+    if variant is not None:
+        if variant not in experiment.variants:
+            raise ConfigError(f"experiment {experiment.name!r}: unknown variant {variant!r}; "
+                              f"allowed: {', '.join(experiment.variants)}")
+        overrides = {**experiment.variants[variant].set, **(overrides or {})}
     overrides = dict(overrides or {})
     game_keys = {key: overrides.pop(key) for key in list(overrides)
                  if key.startswith(GAME_PREFIXES)}
@@ -341,6 +406,7 @@ def resolve_run(
     entry = hyperparams.algorithms[algo]
     config: dict[str, Any] = {
         "experiment": experiment.name,
+        "variant": variant,
         "algo": algo,
         "scenario": game.label(),
         "game": game.as_config(),
@@ -375,7 +441,12 @@ def resolve_run(
     except ValueError as error:
         raise ConfigError(f"--set: {error}; or one of the run keys {', '.join(RUN_KEYS)}, "
                           f"or a game rule (scenario.KEY, aircraft.KEY)") from None
-    return RunConfig.model_validate(config)
+    try:
+        return RunConfig.model_validate(config)
+    except ValidationError as error:
+        problems = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}"
+                             for e in error.errors())
+        raise ConfigError(f"run config of {algo} on {scenario}: {problems}") from None
 
 
 def _check_run(config: Mapping[str, Any]) -> None:

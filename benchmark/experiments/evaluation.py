@@ -109,12 +109,13 @@ def play_rounds(
     """``rounds`` deterministic rounds of ``model`` against ``opponent``, stepped together.
 
     Recurrent models carry their hidden state across decisions, starting from zero
-    (``episode_start`` True at the first step only: each round is played once).
+    (``episode_start`` True at the first step only: each round is played once). Rounds
+    start from the scenario's own posture, even for a run trained from randomized ones.
     """
     if int(rounds) < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
     n = int(rounds)
-    env = make_vector_env(config, n, opponent)
+    env = make_vector_env(config, n, opponent, fixed_posture=True)
     try:
         observation, _ = env.reset(seed=int(seed))
         recurrent = is_recurrent(model)

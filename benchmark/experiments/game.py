@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from envs.aircraft import AircraftConfigError, AircraftLimits, limits_from_dict, load_aircraft
-from envs.config_files import SHIPPED_CONFIG_DIR
+from envs.config_files import SHIPPED_CONFIG_DIR, set_dotted
 from envs.scenario import (
     CONFIG_DIR_ENV,
     Scenario,
@@ -125,13 +125,14 @@ def with_overrides(game: Game, overrides: Mapping[str, Any]) -> Game:
             raise GameError(f"--set {_assignments(SCENARIO_PREFIX, scenario_keys)}: "
                             f"{message}") from None
     if aircraft_keys:
-        unknown = sorted(set(aircraft_keys) - set(AircraftLimits.model_fields))
+        unknown = sorted({key.split(".")[0] for key in aircraft_keys}
+                         - set(AircraftLimits.model_fields))
         if unknown:
             raise GameError(f"--set aircraft.{unknown[0]}: no such aircraft field; allowed: "
                             f"{', '.join(sorted(AircraftLimits.model_fields))}")
         try:
-            limits = limits_from_dict({**limits.model_dump(), **aircraft_keys},
-                                      source=f"aircraft {limits.name!r} with --set")
+            data = set_dotted(limits.model_dump(), aircraft_keys, AircraftConfigError)
+            limits = limits_from_dict(data, source=f"aircraft {limits.name!r} with --set")
         except AircraftConfigError as error:
             raise GameError(f"--set {_assignments(AIRCRAFT_PREFIX, aircraft_keys)}: "
                             f"{_one_line(error)}") from None
@@ -167,8 +168,12 @@ _NOT_RULES: tuple[str, ...] = ("scenario.name", "scenario.description", "scenari
 
 
 def game_rules(game: Mapping[str, Any]) -> dict[str, Any]:
-    """The dotted-key values of a stored game that decide numbers (see the module doc)."""
-    data = json.loads(json.dumps(dict(game)))  # a deep copy with JSON types only
+    """The dotted-key values of a stored game that decide numbers (see the module doc).
+
+    The game is read through its models first, so a rule added since a config was stored
+    counts at its default (a run stored before lift and drag existed flew without them).
+    """
+    data = game_from_config(game).as_config()
     zone = data["scenario"]["weapon_zone"]
     active = dict(zone["variants"][zone["active"]])
     active.pop("note", None)

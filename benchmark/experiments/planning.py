@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmark.experiments.configs import (
+    ConfigError,
     Experiment,
     RunConfig,
     load_experiment,
@@ -34,7 +35,7 @@ class PlannedRun:
     @property
     def label(self) -> str:
         c = self.config
-        return f"{c.experiment} {c.algo} {c.scenario} seed {c.seed}"
+        return f"{c.group} {c.algo} {c.scenario} seed {c.seed}"
 
     @property
     def finished(self) -> bool:
@@ -43,11 +44,15 @@ class PlannedRun:
 
 def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int] | None,
               runs_root: Path, overrides: dict[str, Any] | None = None,
-              params: Mapping[str, Mapping[str, Any]] | None = None) -> list[PlannedRun]:
+              params: Mapping[str, Mapping[str, Any]] | None = None,
+              variants: Sequence[str] | None = None,
+              algorithms: Sequence[str] | None = None) -> list[PlannedRun]:
     """The runs the named experiments need, each once, longest first.
 
     ``params`` maps an algorithm to its tuned overrides (``--params`` files); ``overrides``
-    (``--set``) apply to every run and win over them.
+    (``--set``) apply to every run and win over them. ``variants`` keeps only the runs of
+    those variants of experiments that have variants (``--variants``), ``algorithms`` only
+    the runs of those algorithms (``--algorithms``).
 
     An experiment with ``uses`` (Fig. 12) adds the runs it draws on from the other one.
     A finished run stored under a different config is an error (see
@@ -55,9 +60,12 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
     """
 
     profile = load_profile(profile_name)
+    for name in variants or []:
+        if not any(name in getattr(load_experiment(e), "variants", {}) for e in experiments):
+            raise ConfigError(f"--variants {name!r}: no experiment named has that variant")
     hyperparams = load_hyperparams()
     seeds = list(seeds) if seeds else list(profile.seeds)
-    wanted: dict[tuple[str, str, str, int], Experiment] = {}
+    wanted: dict[tuple[str, str | None, str, str, int], Experiment] = {}
     for name in experiments:
         experiment = load_experiment(name)
         if isinstance(experiment, Experiment):
@@ -69,13 +77,18 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
             pairs = [(source, a, s) for a in experiment.uses.algorithms
                      for s in experiment.uses.scenarios]
         for source, algo, scenario in pairs:
-            for seed in seeds:
-                wanted.setdefault((source.name, algo, scenario, int(seed)), source)
+            if algorithms and algo not in algorithms:
+                continue
+            for variant in source.variants_of(algo):
+                if variants and variant is not None and variant not in variants:
+                    continue
+                for seed in seeds:
+                    wanted.setdefault((source.name, variant, algo, scenario, int(seed)), source)
     planned = []
-    for (_, algo, scenario, seed), experiment in wanted.items():
+    for (_, variant, algo, scenario, seed), experiment in wanted.items():
         tuned = dict((params or {}).get(algo, {}))
         config = resolve_run(experiment, algo, scenario, seed, profile_name, profile,
-                             hyperparams, {**tuned, **(overrides or {})})
+                             hyperparams, {**tuned, **(overrides or {})}, variant)
         paths = RunPaths.of_config(runs_root, config)
         check_stored_config(config, paths)
         planned.append(PlannedRun(config, paths))

@@ -1,6 +1,7 @@
 """Where a training run keeps its files, and how to read them back.
 
-A run lives in ``<runs_root>/<experiment>/<algo>/<scenario>/seed_<N>/``, where
+A run lives in ``<runs_root>/<experiment>/<algo>/<scenario>/seed_<N>/`` (``<experiment>``
+is ``<experiment>.<variant>`` for a run of one of an experiment's variants), where
 ``<scenario>`` is the run's label: the scenario's name, plus a short digest of the game
 rules that differ from the shipped scenario of that name (``benchmark.experiments.game``)::
 
@@ -36,6 +37,7 @@ from benchmark.experiments.configs import RunConfig, validate_model
 from benchmark.experiments.game import game_from_config
 from envs.files import write_atomic
 from envs.layout import REWARD_TERMS
+from envs.scenario import Randomization
 from envs.vector_env import DogfightGoalVectorEnv, DogfightVectorEnv
 
 EPISODE_COLUMNS: tuple[str, ...] = (
@@ -85,7 +87,7 @@ class RunPaths:
     def of_config(cls, runs_root: Path | str, config: RunConfig) -> RunPaths:
         """The directory of a resolved run config: its ``scenario`` is the run's label
         (the scenario's name, plus a digest where a game rule differs; :mod:`.game`)."""
-        return cls.of(runs_root, config.experiment, config.algo, config.scenario, config.seed)
+        return cls.of(runs_root, config.group, config.algo, config.scenario, config.seed)
 
     @property
     def config(self) -> Path:
@@ -164,14 +166,21 @@ def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str =
     return cls.load(str(checkpoint), device=device)
 
 
-def game_arguments(config: RunConfig) -> dict[str, Any]:
+def game_arguments(config: RunConfig, fixed_posture: bool = False) -> dict[str, Any]:
     """``scenario`` and ``aircraft`` env arguments of the game the run was trained in (its
-    stored rules; a config stored before they were is read by its scenario name)."""
+    stored rules; a config stored before they were is read by its scenario name).
+
+    ``fixed_posture`` turns the scenario's ``randomize`` section off: a run trained from
+    randomized postures is still evaluated from the experiment's own posture.
+    """
     if config.game is None:
         return {"scenario": config.scenario}
 
     game = game_from_config(config.game)
-    return {"scenario": game.scenario, "aircraft": game.aircraft}
+    scenario = game.scenario
+    if fixed_posture and scenario.randomize.enabled:
+        scenario = scenario.model_copy(update={"randomize": Randomization()})
+    return {"scenario": scenario, "aircraft": game.aircraft}
 
 
 def make_env(config: RunConfig, opponent: str | None = None, **kwargs: Any) -> Any:
@@ -182,11 +191,13 @@ def make_env(config: RunConfig, opponent: str | None = None, **kwargs: Any) -> A
                     opponent=opponent or config.opponent, **kwargs)
 
 
-def make_vector_env(config: RunConfig, num_envs: int, opponent: str | None = None) -> Any:
-    """``num_envs`` rounds of the run's env stepped together (the native vector env)."""
+def make_vector_env(config: RunConfig, num_envs: int, opponent: str | None = None,
+                    fixed_posture: bool = False) -> Any:
+    """``num_envs`` rounds of the run's env stepped together (the native vector env);
+    ``fixed_posture`` as :func:`game_arguments`."""
 
     cls = DogfightGoalVectorEnv if config.env_id == "TZSG3D-Goal-v0" else DogfightVectorEnv
-    return cls(num_envs=num_envs, **game_arguments(config),
+    return cls(num_envs=num_envs, **game_arguments(config, fixed_posture),
                opponent=opponent or config.opponent)
 
 

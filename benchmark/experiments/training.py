@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 import torch as th
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 
 import algos
@@ -40,6 +40,7 @@ from benchmark.experiments.runs import (
     read_json,
     write_json_atomic,
 )
+from envs.experts import make_opponent
 from envs.files import write_file_atomic
 from envs.info import REWARD_TERMS
 from envs.reward import normalise_episode_return
@@ -66,6 +67,29 @@ class StepTimer(gym.Wrapper):
         result = self.env.step(action)
         self.seconds += time.perf_counter() - start
         return result
+
+
+class OpponentCurriculum(BaseCallback):
+    """Replaces the training env's opponent at the steps of ``opponent_curriculum``."""
+
+    def __init__(self, env: gym.Env, stages: list[tuple[int, str]]) -> None:
+        super().__init__(verbose=0)
+        self.game = env.unwrapped
+        self.stages = list(stages)
+        self.current: str | None = None
+
+    def _on_training_start(self) -> None:
+        self._on_step()
+
+    def _on_step(self) -> bool:
+        wanted = None
+        for start, name in self.stages:
+            if self.num_timesteps >= start:
+                wanted = name
+        if wanted is not None and wanted != self.current:
+            self.game.opponent = make_opponent(wanted, 1, seed=0)
+            self.current = wanted
+        return True
 
 
 class EpisodeLog(BaseCallback):
@@ -198,7 +222,11 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     log = EpisodeLog(paths, config.checkpoint_every, config.timesteps,
                      tuple(scenario.reward.episode_return_bounds), progress, on_checkpoint)
     try:
-        model.learn(total_timesteps=config.timesteps, callback=log, log_interval=None)
+        callbacks: list[BaseCallback] = [log]
+        if config.opponent_curriculum:
+            callbacks.insert(0, OpponentCurriculum(env, config.opponent_curriculum))
+        model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks),
+                    log_interval=None)
         if model.num_timesteps % config.checkpoint_every:
             log.save_checkpoint()  # the last, partial interval
     finally:

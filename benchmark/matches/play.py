@@ -7,6 +7,7 @@ draws from its own stream derived from the same seed, so a seed fixes every numb
     bench play --scenario fig9c --red expert --blue pursuit --rounds 100 --seed 0
     bench play --scenario fig9a --red expert --blue evade --acmi round0.acmi --json -
     bench play --report reports/experts.md      # regenerate the experts report
+    bench play --red agent:agents/her --blue expert   # a kept agent (benchmark.matches.agents)
 
 ``--report`` plays the whole match-up table of ``reports/experts.md`` (red ``expert``
 against every built-in opponent from each posture, and the kill rates of expert match-ups
@@ -24,9 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.matches.agents import load_agent
 from benchmark.reporting.report_file import markdown_table
 from envs.core import DogfightCore
-from envs.experts import ExpertTuning, make_opponent
+from envs.experts import ExpertTuning, Opponent, make_opponent
 from envs.layout import BLUE, RED
 from envs.outcomes import (
     BLUE_WIN,
@@ -40,6 +42,8 @@ from envs.round_recorder import RoundRecorder
 from envs.scenario import Scenario, ScenarioError, apply_overrides, load_scenario
 
 SIDE_NAMES = ("red", "blue")
+AGENT_PREFIX = "agent:"
+"""A player named ``agent:PATH`` is the kept agent in directory PATH (``load_agent``)."""
 POSTURES: tuple[str, ...] = ("fig9a", "fig9b", "fig9c")
 REPORT_OPPONENTS: tuple[str, ...] = ("straight", "random", "pursuit", "evade", "expert")
 KILL_RATE_MATCHUPS: tuple[tuple[str, str], ...] = (
@@ -147,7 +151,8 @@ def play_match(
     backend: str = "numba",
     record_rate_hz: float = 10.0,
 ) -> MatchResult:
-    """Play ``rounds`` rounds at once; red and blue are expert names or callables.
+    """Play ``rounds`` rounds at once; red and blue are expert names, ``agent:PATH``,
+    callables or opponent objects (see :func:`make_player`).
 
     ``record_round`` keeps that round as a Tacview record at ``record_rate_hz`` frames per
     second (``envs.round_recorder``).
@@ -165,8 +170,8 @@ def play_match(
     core = DogfightCore(scenario, n_rounds=rounds, backend=backend)
     seeds = seed + np.arange(rounds)
     core.reset(seeds=seeds)
-    players = [make_opponent(red, rounds, seed, stream=RED),
-               make_opponent(blue, rounds, seed, stream=BLUE)]
+    players = [make_player(red, rounds, seed, stream=RED),
+               make_player(blue, rounds, seed, stream=BLUE)]
     for player in players:
         player.reset(seeds=seeds)
     recorder = (
@@ -181,8 +186,8 @@ def play_match(
             recorder.add(result, red_action, blue_action)
     return MatchResult(
         scenario=scenario.name,
-        red=_label(red),
-        blue=_label(blue),
+        red=_label(players[RED] if is_agent(red) else red),
+        blue=_label(players[BLUE] if is_agent(blue) else blue),
         seed=seed,
         weapon_zone=scenario.weapon_zone.active,
         outcome=core.outcome.copy(),
@@ -194,8 +199,29 @@ def play_match(
     )
 
 
+def is_agent(player: Any) -> bool:
+    """Whether ``player`` names a kept agent (``agent:PATH``)."""
+    return isinstance(player, str) and player.startswith(AGENT_PREFIX)
+
+
+def make_player(player: Any, rounds: int, seed: int = 0, stream: int = 0,
+                scenario: Scenario | None = None) -> Opponent:
+    """The opponent object of one side: ``agent:PATH`` loads that agent (checked against
+    ``scenario`` when given, else against the core on its first move), anything else is
+    ``envs.experts.make_opponent``'s (``stream`` keeps the two sides' draws apart)."""
+    if not is_agent(player):
+        return make_opponent(player, rounds, seed, stream=stream)
+    agent = load_agent(player.removeprefix(AGENT_PREFIX))
+    if scenario is not None:
+        agent.check_game(scenario)
+    return agent.as_opponent(rounds)
+
+
 def _label(player: Any) -> str:
-    return player if isinstance(player, str) else getattr(player, "__name__", type(player).__name__)
+    if isinstance(player, str):
+        return player
+    name = getattr(player, "name", None)
+    return name if isinstance(name, str) else getattr(player, "__name__", type(player).__name__)
 
 
 def build_report(rounds: int = 100, seed: int = 0, progress: bool = True) -> str:

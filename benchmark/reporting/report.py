@@ -20,6 +20,7 @@ from typing import Any
 import pandas as pd
 
 from benchmark.reporting import stats
+from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.reporting.results import ALGOS, Results, display_name, load_results
 from benchmark.reporting.tables import (
@@ -301,6 +302,10 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
               "P(row > column) + 0.5 P(row = column) over all pairs of seeds "
               "(Agarwal et al., 2021), 95 % bootstrap CI.", "",
               "[CSV](tables/probability_of_improvement.csv)", "", _or_missing(improvement)]
+    ablations = build_ablation_report(results, out)
+    if ablations is not None:
+        lines += ["## Ablations", "", f"Every variant of `ablations.yaml`, side by side: "
+                  f"[{ablations.name}]({ablations.name}).", ""]
     lines += ["## Definitions", "",
               f"- Convergence episode: let L be the mean of the last {stats.CONVERGENCE_TAIL:.0%} "
               "of a seed's series and R its range (max − min); the convergence episode is the "

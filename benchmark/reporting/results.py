@@ -3,7 +3,8 @@
 ``load_results(runs_root)`` walks ``<runs_root>/<experiment>/<algo>/<scenario>/seed_<N>/``
 (see ``benchmark.experiments.runs``) and returns a ``Results`` with:
 
-- ``runs``: one row per run directory, finished or not: experiment, algo, scenario, seed,
+- ``runs``: one row per run directory, finished or not: experiment (``<experiment>.<variant>``
+  for a run of an experiment's variant), algo, scenario, seed,
   path, trained (``train_done.json`` present), evaluated (``eval_done.json`` present),
   profile, train_wall_s, train_timesteps, train_episodes, finished_utc, n_evaluations,
   the training time split (gradient_s, env_s, checkpoint_s, other_s), eval_wall_s,
@@ -13,7 +14,7 @@
 - ``evaluations``: one row per (evaluated checkpoint, opponent) of the evaluated runs:
   experiment, algo, scenario, seed, timesteps, episodes, opponent, wins, losses, draws,
   rounds, win_rate (wins / rounds), hits_red, hits_blue, mean_kill_time_s (NaN when no
-  round was won by a kill), mean_length, crashes_red.
+  round was won by a kill), mean_length, crashes_red, kills_red (rounds red won by a kill).
 - ``manifest``: ``<runs_root>/manifest.json`` as a dict (empty when absent).
 
 Unfinished runs are listed in ``runs`` but their partial data is left out: ``episodes``
@@ -70,6 +71,7 @@ RUN_COLUMNS: tuple[str, ...] = (*KEYS, "path", "trained", "evaluated", "profile"
 EVALUATION_COLUMNS: tuple[str, ...] = (
     *KEYS, "timesteps", "episodes", "opponent", "wins", "losses", "draws", "rounds",
     "win_rate", "hits_red", "hits_blue", "mean_kill_time_s", "mean_length", "crashes_red",
+    "kills_red",
 )
 _SEED_DIR = re.compile(r"^seed_(-?\d+)$")
 
@@ -132,6 +134,8 @@ def _identity(path: Path) -> dict[str, Any]:
         for key in (*KEYS, "profile"):
             if config.get(key) is not None:
                 identity[key] = config[key]
+        if config.get("variant"):  # the runs of a variant are an experiment of their own
+            identity["experiment"] = f"{identity['experiment']}.{config['variant']}"
         identity["seed"] = int(identity["seed"])
     return identity
 
@@ -153,6 +157,7 @@ def _evaluation_rows(identity: dict[str, Any], evaluation: dict[str, Any]) -> li
             "mean_kill_time_s": float(np.mean(kill_times)) if kill_times else math.nan,
             "mean_length": float(score.get("mean_length", math.nan)),
             "crashes_red": int(score.get("crashes_red", 0)),
+            "kills_red": len(kill_times),
         })
     return rows
 

@@ -15,11 +15,15 @@ import numpy as np
 
 from envs import rng
 from envs.experts import policies
+from envs.experts.levels import EXPERT_LEVELS, STRONGEST, degrade_batch
 from envs.experts.tuning import NEUTRAL, ExpertTuning
 from envs.layout import N_ACTIONS
 
-EXPERT_NAMES: tuple[str, ...] = ("expert", "pursuit", "evade", "straight", "random")
+EXPERT_NAMES: tuple[str, ...] = (
+    "expert", "pursuit", "evade", "straight", "random", *EXPERT_LEVELS,
+)
 _KINDS: dict[str, int] = {
+    **dict.fromkeys(EXPERT_LEVELS, policies.EXPERT_KIND),
     "expert": policies.EXPERT_KIND,
     "pursuit": policies.PURSUIT_KIND,
     "evade": policies.EVADE_KIND,
@@ -112,6 +116,9 @@ class ExpertOpponent:
         self.name = name
         self.n_rounds = int(n_rounds)
         self.kind = _KINDS[name]
+        self.level = EXPERT_LEVELS.get(name, STRONGEST)
+        self._held = np.zeros(self.n_rounds, dtype=np.int64)
+        self._age = np.zeros(self.n_rounds, dtype=np.int64)
         self.tuning = tuning or ExpertTuning()
         self._table = self.tuning.weight_table()
         self._params = self.tuning.params()
@@ -131,6 +138,7 @@ class ExpertOpponent:
         """
         idx = _select(self.n_rounds, mask)
         self.modes[idx] = NEUTRAL
+        self._age[idx] = 0
         chosen = _seeds_for(idx, self.n_rounds, seeds)
         if chosen is not None:
             self.rng_state[idx] = stream_states(chosen, self.stream)
@@ -151,6 +159,9 @@ class ExpertOpponent:
             self.kind, own, opp, self.modes, self.rng_state, self._table, self._params,
             self._limits, self._out,
         )
+        if self.level is not STRONGEST:
+            degrade_batch(self._out, self._held, self._age, self.rng_state,
+                          self.level.noise, self.level.decision_every)
         return self._out.copy()
 
 

@@ -1,0 +1,196 @@
+"""The ablation tables (``reports/ablations.md``): every variant of an experiment with
+variants, side by side, and each one's change against the reading it modifies.
+
+A run's score against one opponent is the mean over its last ``FINAL_WINDOW`` of
+checkpoints (as the win-rate tables), of: wins, losses, red's kills and crashes (fractions
+of rounds) and the hits each side scored per round. Per variant the runs' scores are
+averaged over seeds with a Student-t 95 % interval (with 3 seeds a percentile bootstrap
+can only return one of ten resampled means, and covers far less than 95 %). The "all"
+columns first average a run over every evaluation opponent.
+
+A variant named ``X_without_Y`` or ``X_Y`` (its name starts with another variant's name
+and an underscore) is compared with that variant; any other with the experiment's first
+variant (the paper-literal reading). The change is a difference of seed means with a
+Welch 95 % interval; "moves" marks an interval that excludes zero.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats as scipy_stats
+
+from benchmark.experiments.configs import Experiment, load_experiment
+from benchmark.reporting.results import Results, display_name
+from benchmark.reporting.stats import FINAL_WINDOW
+from benchmark.reporting.tables import to_markdown
+from envs.files import write_atomic
+
+CONFIDENCE = 0.95
+METRICS: tuple[str, ...] = ("win", "loss", "kill", "crash", "hits_scored", "hits_taken")
+HEADLINE_OPPONENTS: tuple[str, ...] = ("expert", "expert_1", "straight", "random")
+
+
+def run_scores(results: Results, experiment: str) -> pd.DataFrame:
+    """One row per (variant, algo, seed, opponent) of ``experiment``'s variant runs: the
+    ``METRICS`` over the run's final window of checkpoints."""
+    frame = results.evaluations
+    prefix = f"{experiment}."
+    frame = frame[frame["experiment"].str.startswith(prefix)]
+    rows = []
+    for (label, algo, seed, opponent), group in frame.groupby(
+            ["experiment", "algo", "seed", "opponent"], sort=False):
+        group = group.sort_values("timesteps")
+        n_last = max(1, math.ceil(FINAL_WINDOW * len(group) - 1e-9))
+        tail = group.tail(n_last)
+        rounds = tail["rounds"].to_numpy(dtype=float)
+        rows.append({
+            "variant": label.removeprefix(prefix), "algo": algo, "seed": int(seed),
+            "opponent": opponent,
+            "win": float(np.mean(tail["wins"] / rounds)),
+            "loss": float(np.mean(tail["losses"] / rounds)),
+            "kill": float(np.mean(tail["kills_red"] / rounds)),
+            "crash": float(np.mean(tail["crashes_red"] / rounds)),
+            "hits_scored": float(np.mean(tail["hits_red"] / rounds)),
+            "hits_taken": float(np.mean(tail["hits_blue"] / rounds)),
+            "timesteps": int(tail["timesteps"].max()),
+        })
+    return pd.DataFrame(rows, columns=["variant", "algo", "seed", "opponent", *METRICS,
+                                       "timesteps"])
+
+
+def t_interval(values: Sequence[float]) -> tuple[float, float, float]:
+    """``(mean, low, high)``: Student-t 95 % interval of the mean (one value: itself)."""
+    sample = np.asarray([v for v in values if not math.isnan(v)], dtype=float)
+    if sample.size == 0:
+        return math.nan, math.nan, math.nan
+    mean = float(sample.mean())
+    if sample.size == 1:
+        return mean, mean, mean
+    half = float(scipy_stats.t.ppf(0.5 + CONFIDENCE / 2, sample.size - 1)
+                 * sample.std(ddof=1) / math.sqrt(sample.size))
+    return mean, mean - half, mean + half
+
+
+def welch_interval(first: Sequence[float], second: Sequence[float]) -> tuple[float, float, float]:
+    """``(difference, low, high)`` of mean(first) - mean(second), Welch 95 % interval."""
+    a, b = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    if a.size == 0 or b.size == 0:
+        return math.nan, math.nan, math.nan
+    difference = float(a.mean() - b.mean())
+    va = a.var(ddof=1) / a.size if a.size > 1 else 0.0
+    vb = b.var(ddof=1) / b.size if b.size > 1 else 0.0
+    se = math.sqrt(va + vb)
+    if se == 0.0:
+        return difference, difference, difference
+    dof_terms = (va**2 / (a.size - 1) if a.size > 1 else 0.0) + (
+        vb**2 / (b.size - 1) if b.size > 1 else 0.0)
+    dof = (va + vb) ** 2 / dof_terms if dof_terms > 0 else 1.0
+    half = float(scipy_stats.t.ppf(0.5 + CONFIDENCE / 2, dof)) * se
+    return difference, difference - half, difference + half
+
+
+def reference_of(variant: str, names: Sequence[str]) -> str | None:
+    """The variant ``variant`` modifies: the longest other name it extends with ``_``,
+    else the first variant; None for the first variant itself."""
+    if variant == names[0]:
+        return None
+    parents = [n for n in names if n != variant and variant.startswith(f"{n}_")]
+    return max(parents, key=len) if parents else names[0]
+
+
+def _per_seed(scores: pd.DataFrame, opponent: str | None, metric: str) -> pd.Series:
+    """One value per seed: against ``opponent``, or averaged over every opponent (None)."""
+    chosen = scores if opponent is None else scores[scores["opponent"] == opponent]
+    return chosen.groupby("seed")[metric].mean()
+
+
+def _percent(mean: float, low: float, high: float) -> str:
+    if math.isnan(mean):
+        return "–"
+    if low == high:
+        return f"{100 * mean:.0f}"
+    return f"{100 * mean:.0f} [{100 * max(low, 0.0):.0f}, {100 * min(high, 1.0):.0f}]"
+
+
+def _rate(mean: float, low: float, high: float) -> str:
+    if math.isnan(mean):
+        return "–"
+    return f"{mean:.2f}" if low == high else f"{mean:.2f} [{max(low, 0.0):.2f}, {high:.2f}]"
+
+
+def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.DataFrame:
+    """One row per variant of ``algo`` (in the experiment's order)."""
+    rows = []
+    mine = scores[scores["algo"] == algo]
+    present = [n for n in names if n in set(mine["variant"])]
+    for variant in present:
+        runs = mine[mine["variant"] == variant]
+        row: dict[str, object] = {"variant": variant, "seeds": runs["seed"].nunique(),
+                                  "decisions": int(runs["timesteps"].max())}
+        for opponent in HEADLINE_OPPONENTS:
+            row[f"win % vs {opponent}"] = _percent(*t_interval(
+                _per_seed(runs, opponent, "win").to_list()))
+        for metric, label in (("win", "win % all"), ("loss", "loss % all"),
+                              ("crash", "crash % all")):
+            row[label] = _percent(*t_interval(_per_seed(runs, None, metric).to_list()))
+        for metric, label in (("hits_scored", "hits scored/round"),
+                              ("hits_taken", "hits taken/round")):
+            row[label] = _rate(*t_interval(_per_seed(runs, None, metric).to_list()))
+        reference = reference_of(variant, present)
+        if reference is None:
+            row["vs"] = ""
+            row["Δ win % all"] = ""
+        else:
+            difference, low, high = welch_interval(
+                _per_seed(runs, None, "win").to_list(),
+                _per_seed(mine[mine["variant"] == reference], None, "win").to_list())
+            moves = " moves" if not math.isnan(low) and (low > 0 or high < 0) else ""
+            row["vs"] = reference
+            row["Δ win % all"] = (f"{100 * difference:+.0f} [{100 * low:+.0f}, "
+                                  f"{100 * high:+.0f}]{moves}")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def build_ablation_report(results: Results, out: Path | str,
+                          experiment: str = "ablations") -> Path | None:
+    """Write ``<out>/ablations.md`` (and its CSV of per-run scores) when the runs of
+    ``experiment``'s variants exist; None when there are none."""
+    scores = run_scores(results, experiment)
+    if scores.empty:
+        return None
+    config = load_experiment(experiment)
+    assert isinstance(config, Experiment)
+    names = list(config.variants)
+    out = Path(out)
+    tables = out / "tables"
+    tables.mkdir(parents=True, exist_ok=True)
+    write_atomic(tables / "ablations_per_run.csv", scores.to_csv(index=False))
+    opponents = ", ".join(config.evaluation.opponents)
+    lines = [
+        "# Ablations: which reading of the game the algorithms can learn", "",
+        f"Generated by `bench report` from the runs of `paper_configs/experiments/"
+        f"{experiment}.yaml` (train them with `make ablations`). {config.description}.", "",
+        f"Each run trains from {', '.join(config.scenarios)} against "
+        f"`{config.training_opponent}` (or the variant's curriculum) and is evaluated from "
+        f"the scenario's fixed posture against {opponents}, {config.evaluation.rounds} "
+        f"rounds per checkpoint. A run's score is the mean over its last "
+        f"{FINAL_WINDOW:.0%} of checkpoints; cells are the mean over seeds with a "
+        "Student-t 95 % interval. \"all\" averages every evaluation opponent. "
+        "Δ is the change of \"win % all\" against the variant in column \"vs\" (Welch 95 % "
+        "interval; \"moves\": it excludes 0). Crashes: red went below the hard deck.", "",
+        "[per-run scores (CSV)](tables/ablations_per_run.csv)", ""]
+    for algo in sorted(set(scores["algo"]), key=lambda a: (a != "dqn", a)):
+        lines += [f"## {display_name(algo)}", "",
+                  to_markdown(ablation_table(scores, algo, names)), ""]
+    lines += ["## Variants", ""]
+    for name, variant in config.variants.items():
+        changes = ", ".join(f"`{k}={v}`" for k, v in variant.set.items()) or "nothing"
+        lines.append(f"- **{name}**: {variant.description or 'see its name'} ({changes})")
+    lines.append("")
+    return write_atomic(out / "ablations.md", "\n".join(lines))

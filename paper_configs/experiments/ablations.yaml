@@ -1,0 +1,129 @@
+# Which reading of the game the paper's algorithms can learn: every candidate change of
+# docs/reading.md (observation §4, reward §6, discounting, escape range, postures, opponents,
+# zone §5, widths) as a named variant, (1) one at a time on top of the paper-literal reading
+# and (2) left out one at a time from their combination, since several causes likely act
+# together. Trained from fig9c against the expert (or the curriculum), evaluated from fig9c's
+# fixed posture against every opponent and expert level. Regenerate: `make ablations`
+# (bench reproduce ablations --profile ablation, then bench report; reports/ablations.md).
+#
+# The set of variants and what they are compared on (wins, kills, hits, crashes per opponent
+# at the last checkpoint, 3 seeds, 95 % CIs) was fixed before any of them was run.
+name: ablations
+description: one change at a time on the paper-literal reading, and each left out of all of them
+algorithms: [dqn, lstm_dqn_her]
+scenarios: [fig9c]
+training_opponent: expert
+timesteps: 50000
+# Five checkpoints, each playing 100 rounds against the strongest and the weakest expert
+# level and the two trivial opponents: the runs are compared at the end of training, and
+# the evaluation is a sixth of the cost it has with every opponent at every 5,000 decisions.
+checkpoint_every: 10000
+evaluation:
+  opponents: [expert, expert_1, straight, random]
+  rounds: 100
+  seed: 0
+
+variants:
+  # ---- the two readings compared --------------------------------------------------------
+  paper:
+    description: the paper-literal reading (the shipped configs)
+    set: {}
+  combined:
+    description: every learner-side candidate below at once
+    set: &combined
+      scenario.observation.kind: egocentric
+      scenario.reward.env_reading: per_hit
+      scenario.reward.blood_reading: change
+      gamma: 0.99
+      scenario.escape_range_m: 30000.0
+      scenario.randomize: {enabled: true, position_m: 2000.0, altitude_m: 500.0, heading_deg: 180.0, speed_mps: 50.0}
+      opponent_curriculum: [[0, expert_1], [10000, expert_2], [20000, expert_3], [30000, expert]]
+  combined_short_sequences:
+    description: combined, LSTM trained on 20-decision sequences 5x as often (same decisions replayed per step of play)
+    algorithms: [lstm_dqn_her]
+    set:
+      <<: *combined
+      sequence_length: 20
+      train_freq: 40
+
+  # ---- one change at a time on the paper-literal reading ---------------------------------
+  egocentric:
+    description: own attitude and the opponent in own axes instead of the 14 unsigned values
+    algorithms: [dqn]
+    set: {scenario.observation.kind: egocentric}
+  per_hit:
+    description: r0 for each hit (Eq. 11 read as a zone reward) instead of at the kill only
+    algorithms: [dqn]
+    set: {scenario.reward.env_reading: per_hit}
+  blood_change:
+    description: r_blood as the change of the health difference instead of its level
+    algorithms: [dqn]
+    set: {scenario.reward.blood_reading: change}
+  gamma_099:
+    description: gamma 0.99 instead of Table 3's 0.9-0.95
+    algorithms: [dqn]
+    set: {gamma: 0.99}
+  escape_30km:
+    description: escape range 30 km instead of 10 km
+    algorithms: [dqn]
+    set: {scenario.escape_range_m: 30000.0}
+  randomized:
+    description: training from postures randomized around fig9c (+-2 km, +-180 deg), evaluated from fig9c
+    algorithms: [dqn]
+    set:
+      scenario.randomize: {enabled: true, position_m: 2000.0, altitude_m: 500.0, heading_deg: 180.0, speed_mps: 50.0}
+  curriculum:
+    description: training against expert levels 1, 2, 3 then the expert (10,000 decisions each)
+    algorithms: [dqn]
+    set:
+      opponent_curriculum: [[0, expert_1], [10000, expert_2], [20000, expert_3], [30000, expert]]
+  shaping_tenth:
+    description: the angle, distance and speed terms at a tenth of their weight
+    algorithms: [dqn]
+    set: {scenario.reward.shaping_scale: 0.1}
+  rear_zone:
+    description: Eq. 11's aspect term kept (HCA < 30 deg for a hit); changes the game, not only the learner
+    algorithms: [dqn]
+    set: {scenario.weapon_zone.variants.calibrated.aspect_max_deg: 30.0}
+  paper_widths:
+    description: two hidden layers of 256 and the 49-output joint-action head, as the paper states
+    algorithms: [dqn]
+    set: {policy_kwargs: {net_arch: [256, 256]}, minimax: true}
+
+  # ---- each change left out of the combination -------------------------------------------
+  combined_without_egocentric:
+    algorithms: [dqn]
+    set: {<<: *combined, scenario.observation.kind: paper}
+  combined_without_per_hit:
+    algorithms: [dqn]
+    set: {<<: *combined, scenario.reward.env_reading: kill}
+  combined_without_blood_change:
+    algorithms: [dqn]
+    set: {<<: *combined, scenario.reward.blood_reading: level}
+  combined_without_gamma_099:
+    algorithms: [dqn]
+    set: {<<: *combined, gamma: 0.95}
+  combined_without_escape_30km:
+    algorithms: [dqn]
+    set: {<<: *combined, scenario.escape_range_m: 10000.0}
+  combined_without_randomized:
+    algorithms: [dqn]
+    set: {<<: *combined, scenario.randomize: {enabled: false}}
+  combined_without_curriculum:
+    algorithms: [dqn]
+    set: {<<: *combined, opponent_curriculum: null}
+
+  # ---- changes of the game itself (the zone above, the aircraft here): one at a time, and
+  # added to the combination
+  energy:
+    description: lift limit and drag (docs/reading.md §2 energy) instead of bare load factors
+    algorithms: [dqn]
+    set: {aircraft.energy.enabled: true}
+  combined_energy:
+    description: combined, with lift limit and drag
+    algorithms: [dqn]
+    set: {<<: *combined, aircraft.energy.enabled: true}
+  combined_rear_zone:
+    description: combined, with Eq. 11's aspect term in the zone
+    algorithms: [dqn]
+    set: {<<: *combined, scenario.weapon_zone.variants.calibrated.aspect_max_deg: 30.0}

@@ -1,0 +1,336 @@
+"""Kept agents: export a checkpoint, load it in one call, play it for either side.
+
+The runs are real and tiny (300 decisions, 8-16 unit networks): a DQN run and an
+LSTM-DQN-HER run (recurrent, goal-conditioned, minimax head), trained by ``train_run``
+from resolved configs into a temporary runs root.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from copy import deepcopy
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from benchmark.cli import main
+from benchmark.experiments.configs import (
+    Experiment,
+    load_experiment,
+    load_hyperparams,
+    load_profile,
+    parse_overrides,
+    resolve_run,
+)
+from benchmark.experiments.evaluation import evaluate_run, play_rounds
+from benchmark.experiments.runs import RunPaths, load_model, make_vector_env, read_json
+from benchmark.experiments.training import train_run
+from benchmark.matches.agents import (
+    AGENT_FILES,
+    Agent,
+    AgentError,
+    export_agent,
+    load_agent,
+)
+from benchmark.matches.play import play_match
+from envs.config_files import SHIPPED_CONFIG_DIR
+from envs.experts import ExpertOpponent, Opponent
+from envs.layout import BLUE, N_ACTIONS, RED
+from envs.outcomes import BLUE_WIN, DRAW, RED_WIN
+from envs.parallel_env import DogfightParallelEnv
+from envs.scenario import apply_overrides, load_scenario
+
+STEPS = 300
+TINY = [f"timesteps={STEPS}", "checkpoint_every=150", "learning_starts=100", "batch_size=8",
+        "buffer_size=5000", "evaluation.rounds=2"]
+NETWORKS = {
+    "dqn": ["policy_kwargs.net_arch=[16]"],
+    "lstm_dqn_her": ["lstm_hidden_size=8", "fc_before=[8]", "fc_after=[8]",
+                     "sequence_length=10", "train_freq=50"],
+}
+ALGOS = tuple(NETWORKS)
+
+
+def _train(root: Path, algo: str) -> RunPaths:
+    experiment = load_experiment("fig11")
+    assert isinstance(experiment, Experiment)
+    config = resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
+                         load_hyperparams(), parse_overrides([*TINY, *NETWORKS[algo]]))
+    paths = RunPaths.of_config(root, config)
+    train_run(config, paths)
+    return paths
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, RunPaths]:
+    root = tmp_path_factory.mktemp("runs")
+    made = {algo: _train(root, algo) for algo in ALGOS}
+    evaluate_run(made["dqn"], ["straight"], rounds=2)  # so the export carries a summary
+    return made
+
+
+@pytest.fixture(scope="module")
+def kept(runs: dict[str, RunPaths], tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    out = tmp_path_factory.mktemp("agents")
+    return {algo: export_agent(run, STEPS, out / algo) for algo, run in runs.items()}
+
+
+def test_export_writes_a_self_contained_directory(runs: dict[str, RunPaths],
+                                                  kept: dict[str, Path]) -> None:
+    for algo, directory in kept.items():
+        run = runs[algo]
+        assert sorted(p.name for p in directory.iterdir()) == sorted(AGENT_FILES)
+        assert (directory / "model.zip").read_bytes() == run.checkpoint(STEPS).read_bytes()
+        assert read_json(directory / "config.json") == read_json(run.config)
+        info = read_json(directory / "agent.json")
+        config = run.load_config()
+        assert (info["algo"], info["experiment"], info["scenario"], info["seed"],
+                info["timesteps"]) == (algo, "fig11", config.scenario, 0, STEPS)
+        assert info["episodes"] == read_json(run.checkpoint_meta(STEPS))["episodes"]
+    assert read_json(kept["dqn"] / "agent.json")["evaluation"] == read_json(
+        runs["dqn"].evaluation(STEPS))
+    assert read_json(kept["lstm_dqn_her"] / "agent.json")["evaluation"] is None
+    with pytest.raises(AgentError, match="no checkpoint at 999 steps.*150, 300"):
+        export_agent(runs["dqn"], 999, kept["dqn"].parent / "none")
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_loaded_agent_acts_as_the_checkpoint(algo: str, runs: dict[str, RunPaths],
+                                             kept: dict[str, Path]) -> None:
+    agent = load_agent(kept[algo])
+    same = load_agent(kept[algo] / "model.zip")  # the model file names its directory too
+    assert isinstance(agent, Agent) and same.path == agent.path
+    assert agent.config == runs[algo].load_config() and agent.algo == algo
+    original = load_model(runs[algo], runs[algo].checkpoint(STEPS))
+    assert type(agent.model) is type(original)
+    assert str(agent.model.device) == "cpu"
+    assert agent.recurrent == (algo == "lstm_dqn_her")
+    assert agent.goal_conditioned == (algo == "lstm_dqn_her")
+
+    # the same greedy actions (and hidden states) on the run's own observations
+    env = make_vector_env(agent.config, 6, "pursuit")
+    observation, _ = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    mine = theirs = None
+    start = np.ones(6, dtype=bool)
+    for _ in range(25):
+        actions, mine = agent.predict(observation, mine, start)
+        if agent.recurrent:
+            expected, theirs = original.predict(observation, state=theirs, episode_start=start,
+                                                deterministic=True)
+            np.testing.assert_array_equal(mine[0], theirs[0])
+        else:
+            expected, _ = original.predict(observation, deterministic=True)
+            assert mine is None
+        np.testing.assert_array_equal(actions, expected)
+        assert ((actions >= 0) & (actions < N_ACTIONS)).all()
+        start = np.zeros(6, dtype=bool)
+        observation, *_ = env.step(rng.integers(N_ACTIONS, size=6))  # visit other states
+    env.close()
+
+
+def _record_inputs(agent: Agent, monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
+    """Every model input ``agent`` predicts from, from now on (the model still answers).
+
+    A barely trained network picks one action almost everywhere, so equal actions alone
+    would not show that an opponent feeds its model the right side's view and goal."""
+    seen: list[dict[str, Any]] = []
+    predict = agent.model.predict
+
+    def recording(observation: Any, **kwargs: Any) -> Any:
+        seen.append({"observation": deepcopy(observation), **deepcopy(kwargs)})
+        return predict(observation, **kwargs)
+
+    monkeypatch.setattr(agent.model, "predict", recording)
+    return seen
+
+
+def _assert_same_input(given: Any, expected: Any) -> None:
+    if isinstance(expected, dict):
+        assert given.keys() == expected.keys()
+        for key in expected:
+            np.testing.assert_array_equal(given[key], expected[key], err_msg=key)
+    else:
+        np.testing.assert_array_equal(given, expected)
+
+
+def test_red_opponent_feeds_what_the_goal_vector_env_observes(
+        kept: dict[str, Path], monkeypatch: pytest.MonkeyPatch) -> None:
+    agent = load_agent(kept["lstm_dqn_her"])
+    seen = _record_inputs(agent, monkeypatch)
+    player = agent.as_opponent(4)
+    env = make_vector_env(agent.config, 4, "pursuit")  # TZSG3D-Goal-v0's rounds, red learns
+    observation, _ = env.reset(seed=7)
+    player.reset(seeds=7 + np.arange(4))
+    for step in range(20):
+        actions = player.act(env.core, RED)
+        _assert_same_input(seen[-1]["observation"], observation)
+        assert seen[-1]["episode_start"].tolist() == [step == 0] * 4
+        observation, *_ = env.step(actions)
+    env.close()
+    player.reset(np.array([False, True, False, False]))
+    player.act(env.core, RED)
+    assert seen[-1]["episode_start"].tolist() == [False, True, False, False]
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_blue_opponent_feeds_blues_own_view(algo: str, kept: dict[str, Path],
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    """As blue the opponent sees what the PettingZoo env gives agent "blue" (its own view;
+    for a goal agent the goal of blue's posture on red, from blue's info)."""
+    agent = load_agent(kept[algo])
+    seen = _record_inputs(agent, monkeypatch)
+    player = agent.as_opponent(1)
+    env = DogfightParallelEnv(scenario="fig9c")
+    observations, infos = env.reset(seed=2)
+    rng = np.random.default_rng(1)
+    while env.agents:
+        blue = player.act(env.core, BLUE)
+        given = seen[-1]["observation"]  # one round: row 0 of the batch
+        _assert_same_input({k: v[0] for k, v in given.items()} if isinstance(given, dict)
+                           else given[0],
+                           agent.wrap_observation(observations["blue"], infos["blue"]))
+        assert not np.array_equal(observations["blue"], observations["red"])
+        observations, _, _, _, infos = env.step({"red": int(rng.integers(N_ACTIONS)),
+                                                 "blue": int(blue[0])})
+
+
+def _outcome_names(outcome: np.ndarray) -> list[str]:
+    names = {RED_WIN: "win", BLUE_WIN: "loss", DRAW: "draw"}
+    return [names[int(code)] for code in outcome]
+
+
+@pytest.mark.parametrize(("algo", "opponent"), [("dqn", "pursuit"), ("lstm_dqn_her", "expert")])
+def test_as_red_opponent_plays_the_rounds_bench_evaluate_plays(
+        algo: str, opponent: str, kept: dict[str, Path]) -> None:
+    """The opponent object plays red exactly as the evaluation's vector env plays the model:
+    its observation (the goal dict included) and hidden state are built the same way."""
+    agent = load_agent(kept[algo])
+    player = agent.as_opponent(6)
+    assert isinstance(player, Opponent)
+    match = play_match("fig9c", player, opponent, rounds=6, seed=0)
+    expected = play_rounds(agent.model, agent.config, opponent, 6, 0)
+    assert _outcome_names(match.outcome) == expected.outcome.tolist()
+    np.testing.assert_allclose(match.length_s, expected.time_s)
+    np.testing.assert_array_equal(match.hits, expected.hits)
+    assert len(set(match.length_s.tolist())) > 1  # the rounds differ: a real comparison
+    assert match.red == agent.name and algo in match.red
+
+
+def test_opponent_resets_its_hidden_state_per_round(kept: dict[str, Path]) -> None:
+    agent = load_agent(kept["lstm_dqn_her"])
+    one = play_match("fig9c", agent.as_opponent(3), "pursuit", rounds=3, seed=4)
+    player = agent.as_opponent(3)
+    play_match("fig9c", player, "pursuit", rounds=3, seed=9)  # leaves a hidden state behind
+    again = play_match("fig9c", player, "pursuit", rounds=3, seed=4)  # reset() zeroes it
+    np.testing.assert_array_equal(one.outcome, again.outcome)
+    np.testing.assert_array_equal(one.length_s, again.length_s)
+    named = play_match("fig9c", f"agent:{kept['lstm_dqn_her']}", "pursuit", rounds=3, seed=4)
+    np.testing.assert_array_equal(one.length_s, named.length_s)
+    assert named.red == one.red == agent.name
+    with pytest.raises(ValueError, match="mask has shape"):
+        player.reset(np.ones(2, dtype=bool))
+
+
+def _pettingzoo_round(env: DogfightParallelEnv, seed: int,
+                      sides: dict[str, Agent | str]) -> tuple[str, float]:
+    """One round through the ParallelEnv: agents act on their own per-agent observation
+    (and info, for the goal), experts on the env's core. Red's outcome, the game time."""
+    observations, infos = env.reset(seed=seed)
+    experts = {name: ExpertOpponent(player) for name, player in sides.items()
+               if isinstance(player, str)}
+    states: dict[str, object] = dict.fromkeys(sides)
+    start = True
+    while env.agents:
+        actions = {}
+        for name, player in sides.items():
+            if isinstance(player, str):
+                actions[name] = int(experts[name].act(env.core, RED if name == "red" else BLUE)[0])
+                continue
+            model_input = player.wrap_observation(observations[name], infos[name])
+            action, states[name] = player.predict(model_input, states[name],
+                                                  np.array([start]))
+            actions[name] = int(action)
+        start = False
+        observations, _, _, _, infos = env.step(actions)
+    return infos["red"]["outcome"], infos["red"]["time_s"]
+
+
+@pytest.mark.parametrize("sides", [("dqn", "straight"), ("straight", "dqn"),
+                                   ("straight", "lstm_dqn_her"), ("dqn", "lstm_dqn_her"),
+                                   ("lstm_dqn_her", "dqn")], ids="-vs-".join)
+def test_agents_play_either_side_of_the_pettingzoo_env(sides: tuple[str, str],
+                                                       kept: dict[str, Path]) -> None:
+    """Red and blue agents of ``envs.parallel_env`` act on their own views; ``bench
+    play``'s opponent objects give the same rounds for that side."""
+    red, blue = (load_agent(kept[s]) if s in kept else s for s in sides)
+    env = DogfightParallelEnv(scenario="fig9c")
+    played = [_pettingzoo_round(env, seed, {"red": red, "blue": blue}) for seed in range(3)]
+    match = play_match("fig9c", red.as_opponent(3) if isinstance(red, Agent) else red,
+                       blue.as_opponent(3) if isinstance(blue, Agent) else blue, rounds=3, seed=0)
+    assert [outcome for outcome, _ in played] == _outcome_names(match.outcome)
+    np.testing.assert_allclose([time_s for _, time_s in played], match.length_s)
+
+
+@pytest.mark.parametrize("side", ["--red", "--blue"])
+def test_bench_play_with_an_agent(side: str, kept: dict[str, Path],
+                                  capsys: pytest.CaptureFixture[str]) -> None:
+    other = "--blue" if side == "--red" else "--red"
+    path = kept["lstm_dqn_her"]
+    assert main(["play", side, f"agent:{path}", other, "straight", "--rounds", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "(lstm_dqn_her)" in out and "straight" in out and "wins" in out
+    assert main(["play", side, f"agent:{kept['dqn']}", other, "straight", "--rounds", "5",
+                 "--json", "-"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary[side.removeprefix("--")] == f"agent:{kept['dqn']} (dqn)"
+    assert summary["red_wins"] + summary["blue_wins"] + summary["draws"] == 5
+
+
+def test_bench_play_names_a_bad_agent(kept: dict[str, Path], runs: dict[str, RunPaths],
+                                      tmp_path: Path,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    damaged = tmp_path / "damaged"
+    shutil.copytree(kept["dqn"], damaged)
+    (damaged / "model.zip").write_bytes(b"not a zip")
+    cases = [
+        ("--red", tmp_path / "missing", "no such file or directory"),
+        ("--blue", empty, "not an agent directory (missing model.zip, config.json, agent.json"),
+        ("--red", runs["dqn"].root, "not an agent directory"),
+        ("--blue", damaged / "model.zip", "cannot load the dqn model"),
+        ("--red", "", "no agent path given"),
+    ]
+    for flag, path, reason in cases:
+        assert main(["play", flag, f"agent:{path}", "--rounds", "1"]) == 2, path
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err, err
+        assert err.startswith(f"bench play: {flag}: ") and str(path) in err and reason in err
+    with pytest.raises(SystemExit):
+        main(["play", "--red", "ace"])
+    assert "invalid choice" in capsys.readouterr().err
+    with pytest.raises(AgentError, match="no such file"):
+        load_agent(tmp_path / "missing")
+
+
+def test_another_observation_is_refused(kept: dict[str, Path], tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    egocentric = apply_overrides(load_scenario("fig9c"), {"observation.kind": "egocentric"})
+    agent = load_agent(kept["dqn"])
+    with pytest.raises(ValueError, match="'paper' observation.*'egocentric'"):
+        play_match(egocentric, agent.as_opponent(1), "straight", rounds=1)
+    rescaled = apply_overrides(load_scenario("fig9c"), {"observation.position_scale_m": 5000.0})
+    with pytest.raises(ValueError, match="position_scale_m 10000.0 -> 5000.0"):
+        agent.check_game(rescaled)
+    scenario_file = tmp_path / "ego.yaml"
+    scenario_file.write_text(f"base: {SHIPPED_CONFIG_DIR / 'scenarios' / 'fig9c.yaml'}\n"
+                             "observation: {kind: egocentric}\n", encoding="utf-8")
+    assert main(["play", "--scenario", str(scenario_file), "--blue", f"agent:{kept['dqn']}",
+                 "--rounds", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bench play: --blue: ") and "egocentric" in err
+    assert err.count("\n") == 1

@@ -1,0 +1,107 @@
+"""Experiments with variants (ablations.yaml): each variant a run group of its own, its
+overrides applied under the command line's, and the training opponent's curriculum."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import pytest
+
+import envs  # noqa: F401  (registers the ids)
+from benchmark.experiments.configs import (
+    ConfigError,
+    RunConfig,
+    load_experiment,
+    load_hyperparams,
+    load_profile,
+    resolve_run,
+)
+from benchmark.experiments.planning import plan_runs
+from benchmark.experiments.runs import game_arguments
+from benchmark.experiments.training import OpponentCurriculum
+
+
+def ablation_run(variant: str | None, algo: str = "dqn", **overrides: object) -> RunConfig:
+    experiment = load_experiment("ablations")
+    return resolve_run(experiment, algo, "fig9c", 0, "ablation", load_profile("ablation"),
+                       load_hyperparams(), overrides, variant)
+
+
+def test_every_variant_is_a_directory_of_its_own(tmp_path: Path) -> None:
+    planned = plan_runs(["ablations"], "ablation", [0], tmp_path)
+    roots = [run.paths.root for run in planned]
+    assert len(roots) == len(set(roots))
+    experiment = load_experiment("ablations")
+    groups = {run.paths.root.relative_to(tmp_path).parts[0] for run in planned}
+    assert groups == {f"ablations.{name}" for name in experiment.variants}
+    her = {run.config.variant for run in planned if run.config.algo == "lstm_dqn_her"}
+    assert her == {name for name, v in experiment.variants.items()
+                   if v.algorithms is None or "lstm_dqn_her" in v.algorithms}
+
+
+def test_filters_by_variant_and_algorithm(tmp_path: Path) -> None:
+    planned = plan_runs(["ablations"], "ablation", [0, 1], tmp_path,
+                        variants=["paper", "egocentric"], algorithms=["dqn"])
+    assert sorted((r.config.variant, r.config.seed) for r in planned) == [
+        ("egocentric", 0), ("egocentric", 1), ("paper", 0), ("paper", 1)]
+    with pytest.raises(ConfigError, match="no experiment named has that variant"):
+        plan_runs(["ablations"], "ablation", [0], tmp_path, variants=["nonesuch"])
+
+
+def test_the_paper_variant_plays_the_shipped_game() -> None:
+    paper = ablation_run("paper")
+    assert paper.scenario == "fig9c" and paper.group == "ablations.paper"
+    assert paper.game["scenario"]["observation"]["kind"] == "paper"
+    ego = ablation_run("egocentric")
+    assert ego.scenario.startswith("fig9c-") and ego.scenario != paper.scenario
+    assert ego.game["scenario"]["observation"]["kind"] == "egocentric"
+
+
+def test_command_line_overrides_win_over_the_variant() -> None:
+    assert ablation_run("gamma_099").hyperparams["gamma"] == 0.99
+    assert ablation_run("gamma_099", gamma=0.5).hyperparams["gamma"] == 0.5
+    with pytest.raises(ConfigError, match="unknown variant 'nonesuch'"):
+        ablation_run("nonesuch")
+
+
+def test_a_run_without_variant_stores_the_config_it_always_did() -> None:
+    experiment = load_experiment("fig11")
+    config = resolve_run(experiment, "dqn", "fig9c", 0, "quick", load_profile("quick"),
+                         load_hyperparams())
+    stored = config.as_json()
+    assert "variant" not in stored and "opponent_curriculum" not in stored
+    assert config.group == "fig11"
+
+
+def test_curriculum_is_checked() -> None:
+    assert ablation_run("curriculum").opponent_curriculum[0] == (0, "expert_1")
+    with pytest.raises(ConfigError, match="increasing"):
+        ablation_run(None, opponent_curriculum=[[100, "random"], [0, "expert"]])
+    with pytest.raises(ConfigError, match="unknown opponent"):
+        ablation_run(None, opponent_curriculum=[[0, "ace"]])
+
+
+def test_curriculum_swaps_the_training_opponent_at_its_steps() -> None:
+    env = gym.make("TZSG3D-v0", scenario="fig9c", opponent="expert")
+    curriculum = OpponentCurriculum(env, [(0, "random"), (10, "expert_2")])
+
+    class Clock:
+        num_timesteps = 0
+
+    curriculum.model = Clock()  # type: ignore[assignment]
+    seen = []
+    for step in (0, 9, 10, 11):
+        Clock.num_timesteps = step
+        curriculum.on_step()
+        seen.append(env.unwrapped.opponent.name)
+    assert seen == ["random", "random", "expert_2", "expert_2"]
+
+
+def test_randomized_training_is_evaluated_from_the_fixed_posture() -> None:
+    config = ablation_run("randomized")
+    assert game_arguments(config)["scenario"].randomize.enabled
+    fixed = game_arguments(config, fixed_posture=True)["scenario"]
+    assert not fixed.randomize.enabled
+    assert fixed.model_dump(exclude={"randomize"}) == game_arguments(config)[
+        "scenario"].model_dump(exclude={"randomize"})
