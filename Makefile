@@ -16,10 +16,16 @@ UV_VERSION := 0.13.15
 TOOLS := .venv-tools
 LATEST := .venv-latest
 
-.PHONY: test reproduce lint clean lock check-lock test-latest
+.PHONY: test reproduce ablations lint clean lock check-lock test-latest
 
 # A stale lock stops here, in one line, before anything is installed.
-check-lock:
+check-# Every variant of paper_configs/experiments/ablations.yaml, 3 seeds, then the report
+# (reports/ablations.md beside REPORT.md). Resumable: finished runs are kept.
+ablations: check-lock $(STAMP)
+	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
+	$(VENV)/bin/bench report --runs runs --out reports --only ablations
+
+lock:
 	@$(PYTHON) requirements/lock.py check
 
 # The venv is rebuilt from nothing whenever the lock changes, so it holds the lock and

@@ -36,6 +36,8 @@ from benchmark.matches.agents import (
     load_agent,
 )
 from benchmark.matches.play import play_match
+from benchmark.reporting.kept_agents import keep_agents
+from benchmark.reporting.results import load_results
 from envs.config_files import SHIPPED_CONFIG_DIR
 from envs.experts import ExpertOpponent, Opponent
 from envs.layout import BLUE, N_ACTIONS, RED
@@ -334,3 +336,24 @@ def test_another_observation_is_refused(kept: dict[str, Path], tmp_path: Path,
     err = capsys.readouterr().err
     assert err.startswith("bench play: --blue: ") and "egocentric" in err
     assert err.count("\n") == 1
+
+
+def test_bench_report_keeps_the_best_evaluated_checkpoint(runs: dict[str, RunPaths],
+                                                         tmp_path: Path) -> None:
+    """The checkpoint with more wins against the expert is kept, whatever its step."""
+    root = tmp_path / "runs"
+    copy = root / runs["dqn"].root.relative_to(runs["dqn"].root.parents[3])
+    shutil.copytree(runs["dqn"].root, copy)
+    run = RunPaths(copy)
+    for step, wins in ((150, 30), (300, 10)):
+        score = {"wins": wins, "losses": 0, "draws": 100 - wins, "hits_red": 0,
+                 "hits_blue": 0, "kill_times_s": [], "mean_length": 1.0, "crashes_red": 0}
+        (run.eval_dir / f"step_{step:07d}.json").write_text(json.dumps(
+            {"timesteps": step, "episodes": 1, "rounds": 100,
+             "opponents": {"expert": score, "straight": {**score, "wins": 0}}}))
+    kept_table = keep_agents(load_results(root), tmp_path / "agents")
+    assert kept_table[["agent", "decisions", "win vs expert"]].values.tolist() == [
+        ["fig11/dqn", 150, 0.3]]
+    agent = load_agent(tmp_path / "agents" / "fig11" / "dqn")
+    assert agent.info["timesteps"] == 150
+    assert "fig11/dqn" in (tmp_path / "agents" / "README.md").read_text()

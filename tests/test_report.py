@@ -31,7 +31,7 @@ import pytest
 
 from benchmark.commands import report as report_command
 from benchmark.experiments.runs import EPISODE_COLUMNS, RunPaths, step_name
-from benchmark.reporting import report, tables
+from benchmark.reporting import report, stats, tables
 from benchmark.reporting.figures import plot_fig10
 from benchmark.reporting.results import load_results
 
@@ -203,9 +203,9 @@ def test_win_rate_table(runs: Path) -> None:
     dqn = fig11.iloc[0]
     assert dqn["mean"] == pytest.approx(0.4)
     assert dqn["ci_low"] == dqn["ci_high"] == pytest.approx(0.4)
-    assert dqn["iqm"] == pytest.approx(0.4) and dqn["n_seeds"] == 2
+    assert dqn["n_seeds"] == 2 and "iqm" not in table
     ddqn = fig11.iloc[1]
-    assert ddqn["mean"] == pytest.approx(0.375) and ddqn["iqm"] == pytest.approx(0.25)
+    assert ddqn["mean"] == pytest.approx(0.375)
     assert 0.1 <= ddqn["ci_low"] < 0.375 < ddqn["ci_high"] <= 0.9
     assert ddqn["n_seeds"] == 4
     pursuit = table[(table["opponent"] == "pursuit") & (table["algo"] == "lstm_dqn")]
@@ -264,7 +264,7 @@ def test_report_writes_every_file(built: tuple[Path, list]) -> None:
         assert (out / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     written = {p.name for p in (out / "tables").iterdir()}
     assert written == {f"{n}.{e}" for n in ("win_rates", "convergence",
-                                             "probability_of_improvement")
+                                             "probability_of_improvement", "aggregate_iqm")
                        for e in ("csv", "md")}
     assert not [p for p in out.rglob(".*") if p.is_file()]  # no temporary file left behind
     csv = pd.read_csv(out / "tables" / "win_rates.csv")
@@ -369,3 +369,23 @@ def test_missing_paper_values_are_reported_not_compared(
     monkeypatch.setitem(sys.modules, "benchmark.experiments.configs", None)
     text = report.build_report(tmp_path / "runs", tmp_path / "out").read_text(encoding="utf-8")
     assert "Not compared: the paper's values could not be loaded (ModuleNotFoundError" in text
+
+
+def test_aggregate_pools_opponents_and_seeds(runs: Path) -> None:
+    """The IQM over (opponent, seed) scores is a statistic of the pool, not of 3 seeds."""
+    results = load_results(runs)
+    per_seed = tables.final_win_rates(results)
+    aggregate = tables.aggregate_table(results)
+    row = aggregate[(aggregate["experiment"] == "fig11") & (aggregate["algo"] == "ddqn")].iloc[0]
+    pooled = per_seed[(per_seed["experiment"] == "fig11") & (per_seed["algo"] == "ddqn")]
+    assert row["n_scores"] == len(pooled) and row["n_opponents"] == pooled["opponent"].nunique()
+    assert row["iqm"] == pytest.approx(stats.iqm(pooled["final_win_rate"]))
+    assert row["mean"] == pytest.approx(pooled["final_win_rate"].mean())
+    assert row["ci_low"] <= row["iqm"] <= row["ci_high"]
+
+
+def test_stratified_bootstrap_keeps_each_task_s_runs_apart() -> None:
+    # Two tasks: one always 0, one always 1; resampling within tasks cannot move the IQM.
+    assert stats.stratified_bootstrap_iqm_ci([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]) == (0.5, 0.5)
+    low, high = stats.stratified_bootstrap_iqm_ci([[0.0, 0.2, 0.4], [0.6, 0.8, 1.0]])
+    assert 0.0 < low < 0.5 < high < 1.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from benchmark.reporting.report import build_report
+from benchmark.reporting.report import build_ablations, build_report
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -13,9 +13,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="runs root written by bench train / evaluate (default runs/)")
     parser.add_argument("--out", type=Path, default=Path("reports"),
                         help="folder for figures/, tables/ and REPORT.md (default reports/)")
+    parser.add_argument("--only", choices=("ablations",), default=None,
+                        help="ablations: write only ablations.md, its table and the kept "
+                             "agents of its runs, leaving REPORT.md as it is")
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.only == "ablations":
+        path = build_ablations(args.runs, args.out)
+        if path is None:
+            print(f"bench report: no runs of ablations.yaml's variants under {args.runs}")
+            return 1
+        print(f"wrote {path}")
+        return 0
     path = build_report(args.runs, args.out)
     print(f"wrote {path}")
     return 0

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, field_validator
+from pydantic import BaseModel, Field, ValidationError, ValidationInfo, field_validator
 
 import algos
 from benchmark.experiments.game import GAME_PREFIXES, GameError, resolve_game
@@ -129,6 +129,9 @@ class Experiment(StrictModel):
     checkpoint_every: int = Field(gt=0)
     evaluation: Evaluation
     variants: dict[str, Variant] = Field(default_factory=dict)
+    keep_agents: list[str] | None = None
+    """The variants whose best checkpoints ``bench report`` keeps under reports/agents/
+    (None: every variant's)."""
 
     @field_validator("variants")
     @classmethod
@@ -136,6 +139,16 @@ class Experiment(StrictModel):
         for name in value:
             if not name or not all(c.isalnum() or c in "_-" for c in name):
                 raise ValueError(f"variant name {name!r}: use letters, digits, '_' and '-'")
+        return value
+
+    @field_validator("keep_agents")
+    @classmethod
+    def _kept_are_variants(cls, value: list[str] | None,
+                           info: ValidationInfo) -> list[str] | None:
+        variants = info.data.get("variants") or {}
+        unknown = sorted(set(value or []) - set(variants))
+        if unknown:
+            raise ValueError(f"unknown variants {unknown}; allowed: {sorted(variants)}")
         return value
 
     def variants_of(self, algo: str) -> list[str | None]:

@@ -84,7 +84,7 @@ def export_agent(run: RunPaths, timesteps: int, out_dir: Path | str) -> Path:
         "seed": config.seed,
         "timesteps": int(timesteps),
         "episodes": read_json(meta).get("episodes") if meta.is_file() else None,
-        "source": {"run": str(run.root.resolve()),
+        "source": {"run": "/".join(run.root.resolve().parts[-4:]),
                    "checkpoint": str(checkpoint.relative_to(run.root))},
         "evaluation": read_json(evaluation) if evaluation.is_file() else None,
     })

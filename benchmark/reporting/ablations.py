@@ -26,11 +26,10 @@ from scipy import stats as scipy_stats
 
 from benchmark.experiments.configs import Experiment, load_experiment
 from benchmark.reporting.results import Results, display_name
-from benchmark.reporting.stats import FINAL_WINDOW
+from benchmark.reporting.stats import CONFIDENCE, FINAL_WINDOW
 from benchmark.reporting.tables import to_markdown
 from envs.files import write_atomic
 
-CONFIDENCE = 0.95
 METRICS: tuple[str, ...] = ("win", "loss", "kill", "crash", "hits_scored", "hits_taken")
 HEADLINE_OPPONENTS: tuple[str, ...] = ("expert", "expert_1", "straight", "random")
 

@@ -19,11 +19,14 @@ from typing import Any
 
 import pandas as pd
 
+from benchmark.experiments.configs import load_experiment
 from benchmark.reporting import stats
 from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
+from benchmark.reporting.kept_agents import keep_agents
 from benchmark.reporting.results import ALGOS, Results, display_name, load_results
 from benchmark.reporting.tables import (
+    aggregate_table,
     convergence_table,
     fig10_scenarios,
     probability_of_improvement_table,
@@ -257,8 +260,10 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
     wins = win_rate_table(results)
     convergence = convergence_table(results)
     improvement = probability_of_improvement_table(results)
+    aggregate = aggregate_table(results)
     for frame, name in ((wins, "win_rates"), (convergence, "convergence"),
-                        (improvement, "probability_of_improvement")):
+                        (improvement, "probability_of_improvement"),
+                        (aggregate, "aggregate_iqm")):
         write_table(frame, tables, name)
 
     lines = ["# Reproduction of Figs. 10–12: LSTM-DQN-HER in 3-D air combat", "",
@@ -296,12 +301,22 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
 
     lines += ["## Tables", "", "### Final win rates (fraction of rounds won)", "",
               "[CSV](tables/win_rates.csv)", "", _or_missing(wins),
+              "### Aggregate over opponents (interquartile mean)", "",
+              "Every (opponent, seed) final win rate of an algorithm pooled, as rliable "
+              "aggregates tasks x runs: IQM with a stratified bootstrap 95 % CI (seeds "
+              "resampled within each opponent), and the plain mean.", "",
+              "[CSV](tables/aggregate_iqm.csv)", "", _or_missing(aggregate),
               "### Convergence episodes", "", "[CSV](tables/convergence.csv)", "",
               _or_missing(convergence),
               "### Probability of improvement (Fig. 11, final win rate vs expert)", "",
               "P(row > column) + 0.5 P(row = column) over all pairs of seeds "
               "(Agarwal et al., 2021), 95 % bootstrap CI.", "",
               "[CSV](tables/probability_of_improvement.csv)", "", _or_missing(improvement)]
+    kept = keep_agents(results, out / "agents")
+    if not kept.empty:
+        lines += ["## Kept agents", "", f"The best checkpoint of each experiment and "
+                  f"algorithm ({len(kept)}), loadable and playable: "
+                  "[agents/README.md](agents/README.md).", ""]
     ablations = build_ablation_report(results, out)
     if ablations is not None:
         lines += ["## Ablations", "", f"Every variant of `ablations.yaml`, side by side: "
@@ -320,12 +335,27 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
               f"{stats.FINAL_WINDOW:.0%} of checkpoints (at least one).",
               f"- Confidence intervals: percentile bootstrap over seeds, "
               f"{stats.N_RESAMPLES} resamples, seeded; with one seed (or identical seeds) "
-              "the interval is the single value. IQM: 25 %-trimmed mean.", ""]
+              "the interval is the single value. IQM: 25 %-trimmed mean of the pooled "
+              "(opponent, seed) scores.", ""]
     return write_atomic(out / "REPORT.md", "\n".join(lines))
+
+
+def build_ablations(runs_root: Path | str, out: Path | str) -> Path | None:
+    """``ablations.md`` and the kept agents of the ablations' runs alone (REPORT.md is left
+    as it is); None when no variant run is stored."""
+    results = load_results(runs_root)
+    path = build_ablation_report(results, out)
+    if path is not None:
+        experiment = load_experiment("ablations")
+        kept = experiment.keep_agents or list(experiment.variants)
+        mine = results.evaluations["experiment"].isin([f"ablations.{v}" for v in kept])
+        keep_agents(Results(results.runs, results.episodes, results.evaluations[mine],
+                            results.manifest), Path(out) / "agents")
+    return path
 
 
 def _or_missing(frame: pd.DataFrame) -> str:
     return (to_markdown(frame) if not frame.empty else "Missing: no data.\n") + "\n"
 
 
-__all__ = ["build_report", "claims_table"]
+__all__ = ["build_ablations", "build_report", "claims_table"]

@@ -4,7 +4,8 @@ Everything that is aggregated "over seeds" goes through these functions, so that
 figures, the tables and REPORT.md agree on one definition of each number:
 
 - confidence intervals are percentile bootstraps over seeds (``bootstrap_ci``);
-- the interquartile mean is the 25 %-trimmed mean (``iqm``);
+- the interquartile mean is the 25 %-trimmed mean (``iqm``), over opponents x seeds pooled
+  with a stratified bootstrap interval (``stratified_bootstrap_iqm_ci``, as rliable);
 - the probability of improvement is the one of Agarwal et al. (2021, rliable);
 - the convergence episode has one definition (``convergence_episode``), used for Fig. 10
   (normalised return per episode) and Fig. 11 (wins against the expert per checkpoint);
@@ -145,6 +146,28 @@ def iqm(values: ArrayLike) -> float:
     if sample.size == 0:
         return math.nan
     return float(scipy_stats.trim_mean(sample, 0.25))
+
+
+def stratified_bootstrap_iqm_ci(groups: Sequence[ArrayLike], confidence: float = CONFIDENCE,
+                                n_resamples: int = N_RESAMPLES,
+                                seed: int = 0) -> tuple[float, float]:
+    """Percentile interval of the IQM of the pooled ``groups`` (one per task, each its
+    runs), resampling runs with replacement within each group (rliable's stratified
+    bootstrap). Deterministic in ``seed``; a single pooled value gives ``(v, v)``."""
+    samples = [_finite(group) for group in groups]
+    samples = [sample for sample in samples if sample.size]
+    if not samples:
+        return math.nan, math.nan
+    pooled = np.concatenate(samples)
+    if pooled.size == 1 or np.all(pooled == pooled[0]):
+        return float(iqm(pooled)), float(iqm(pooled))
+    rng = np.random.default_rng(seed)
+    resampled = np.concatenate(
+        [sample[rng.integers(0, sample.size, (n_resamples, sample.size))] for sample in samples],
+        axis=1)
+    values = scipy_stats.trim_mean(resampled, 0.25, axis=1)
+    alpha = (1.0 - confidence) / 2.0
+    return float(np.quantile(values, alpha)), float(np.quantile(values, 1.0 - alpha))
 
 
 def _improvement(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:

@@ -85,7 +85,7 @@ def _summary(values: np.ndarray) -> dict[str, float]:
     low, high = stats.bootstrap_ci(values)
     finite = values[~np.isnan(values)]
     return {"mean": float(finite.mean()) if finite.size else math.nan, "ci_low": low,
-            "ci_high": high, "iqm": stats.iqm(values), "n_seeds": int(values.size)}
+            "ci_high": high, "n_seeds": int(values.size)}
 
 
 def final_win_rates(results: Results) -> pd.DataFrame:
@@ -120,7 +120,8 @@ def _order(frame: pd.DataFrame) -> pd.DataFrame:
 
 def win_rate_table(results: Results) -> pd.DataFrame:
     """Final win rate per experiment, scenario, algo and opponent, over seeds: mean, 95 %
-    bootstrap CI, IQM and the number of seeds (fractions in [0, 1])."""
+    bootstrap CI and the number of seeds (fractions in [0, 1]). (An interquartile mean of
+    3 seeds is their mean: :func:`aggregate_table` pools opponents for it.)"""
     per_seed = final_win_rates(results)
     rows = []
     for key, group in per_seed.groupby(["experiment", "scenario", "algo", "opponent"]):
@@ -128,7 +129,27 @@ def win_rate_table(results: Results) -> pd.DataFrame:
                                 strict=True)),
                      **_summary(group.sort_values("seed")["final_win_rate"].to_numpy())})
     columns = ["experiment", "scenario", "algo", "opponent", "mean", "ci_low", "ci_high",
-               "iqm", "n_seeds"]
+               "n_seeds"]
+    return _order(pd.DataFrame(rows, columns=columns))
+
+
+def aggregate_table(results: Results) -> pd.DataFrame:
+    """Per experiment, scenario and algo: the final win rates of every (opponent, seed)
+    pooled, as rliable aggregates tasks x runs: their interquartile mean with a stratified
+    bootstrap 95 % CI (seeds resampled within each opponent), and their mean."""
+    per_seed = final_win_rates(results)
+    rows = []
+    for key, group in per_seed.groupby(["experiment", "scenario", "algo"]):
+        by_opponent = [g["final_win_rate"].to_numpy(dtype=float)
+                       for _, g in group.groupby("opponent")]
+        low, high = stats.stratified_bootstrap_iqm_ci(by_opponent)
+        pooled = np.concatenate(by_opponent)
+        rows.append({**dict(zip(("experiment", "scenario", "algo"), key, strict=True)),
+                     "iqm": stats.iqm(pooled), "ci_low": low, "ci_high": high,
+                     "mean": float(np.nanmean(pooled)), "n_opponents": len(by_opponent),
+                     "n_scores": int(pooled.size)})
+    columns = ["experiment", "scenario", "algo", "iqm", "ci_low", "ci_high", "mean",
+               "n_opponents", "n_scores"]
     return _order(pd.DataFrame(rows, columns=columns))
 
 

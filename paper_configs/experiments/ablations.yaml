@@ -23,6 +23,9 @@ evaluation:
   rounds: 100
   seed: 0
 
+# `bench report --only ablations` keeps the best agent of these (reports/agents/).
+keep_agents: [paper, combined]
+
 variants:
   # ---- the two readings compared --------------------------------------------------------
   paper:
