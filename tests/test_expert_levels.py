@@ -73,3 +73,27 @@ def test_lower_levels_lose_more_to_the_expert() -> None:
             core.step(red.act(core, RED), blue.act(core, BLUE))
         wins[level] = int((core.outcome == 1).sum())
     assert wins["expert_1"] > wins["expert"] + 20
+
+
+def test_the_mixture_plays_one_member_per_round_drawn_from_its_seed() -> None:
+    from envs.experts.opponent import MIXTURE_MEMBERS, MixtureOpponent
+
+    rounds = 400
+    mixture = make_opponent("mixture", rounds, seed=0, stream=1)
+    assert isinstance(mixture, MixtureOpponent)
+    mixture.reset(seeds=11)
+    counts = np.bincount(mixture.choice, minlength=len(MIXTURE_MEMBERS))
+    assert counts.min() > 20  # every member drawn, about uniformly
+    again = make_opponent("mixture", rounds, seed=5, stream=1)
+    again.reset(seeds=11)
+    assert np.array_equal(again.choice, mixture.choice)  # the round's seed decides
+    again.reset(seeds=12)
+    assert not np.array_equal(again.choice, mixture.choice)
+    core = DogfightCore("fig9c", n_rounds=rounds)
+    core.reset(seeds=11)
+    actions = mixture.act(core, BLUE)
+    for k, name in enumerate(MIXTURE_MEMBERS):
+        member = make_opponent(name, rounds, seed=0, stream=1)
+        member.reset(seeds=11)
+        chosen = mixture.choice == k
+        assert np.array_equal(actions[chosen], member.act(core, BLUE)[chosen]), name

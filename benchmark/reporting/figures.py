@@ -28,7 +28,8 @@ ALGO_COLOURS: dict[str, str] = dict(zip(ALGOS, ("#1f77b4", "#ff7f0e", "#2ca02c",
                                                 "#d62728"), strict=True))
 OPPONENT_COLOURS: dict[str, str] = dict(zip(OPPONENTS, ("#d62728", "#1f77b4", "#2ca02c",
                                                         "#9467bd", "#7f7f7f", "#fdae6b",
-                                                        "#fd8d3c", "#e6550d"), strict=True))
+                                                        "#fd8d3c", "#e6550d", "#8c564b"),
+                                                    strict=True))
 SCENARIO_TITLES: dict[str, str] = {"fig9a": "Fig. 9a (disadvantageous start)",
                                    "fig9b": "Fig. 9b (advantageous start)",
                                    "fig9c": "Fig. 9c"}

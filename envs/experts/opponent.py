@@ -19,8 +19,13 @@ from envs.experts.levels import EXPERT_LEVELS, STRONGEST, degrade_batch
 from envs.experts.tuning import NEUTRAL, ExpertTuning
 from envs.layout import N_ACTIONS
 
+MIXTURE = "mixture"
+MIXTURE_MEMBERS: tuple[str, ...] = (
+    "straight", "random", "pursuit", "evade", *EXPERT_LEVELS, "expert",
+)
+"""``mixture``: each round's opponent drawn uniformly from these, by the round's seed."""
 EXPERT_NAMES: tuple[str, ...] = (
-    "expert", "pursuit", "evade", "straight", "random", *EXPERT_LEVELS,
+    "expert", "pursuit", "evade", "straight", "random", *EXPERT_LEVELS, MIXTURE,
 )
 _KINDS: dict[str, int] = {
     **dict.fromkeys(EXPERT_LEVELS, policies.EXPERT_KIND),
@@ -165,6 +170,49 @@ class ExpertOpponent:
         return self._out.copy()
 
 
+class MixtureOpponent:
+    """Every round plays one of ``MIXTURE_MEMBERS``, drawn at its reset from the round's
+    seed (a training opponent that shows every kind of flight, weakest to strongest)."""
+
+    def __init__(self, n_rounds: int = 1, seed: int = 0, tuning: ExpertTuning | None = None,
+                 stream: int = 0) -> None:
+        self.name = MIXTURE
+        self.n_rounds = int(n_rounds)
+        self.members = [ExpertOpponent(name, n_rounds, seed, tuning, stream)
+                        for name in MIXTURE_MEMBERS]
+        self.stream = int(stream)
+        self.choice = np.zeros(self.n_rounds, dtype=np.int64)
+        self._draw(np.arange(self.n_rounds), int(seed) + np.arange(self.n_rounds))
+
+    def _draw(self, idx: np.ndarray, seeds: np.ndarray) -> None:
+        states = stream_states(seeds, self.stream + _MIXTURE_STREAM)
+        for k, i in enumerate(idx):
+            self.choice[i] = min(int(rng.next_uniform(states, k) * len(self.members)),
+                                 len(self.members) - 1)
+
+    def reset(
+        self, mask: np.ndarray | None = None, seeds: int | Sequence[int] | None = None
+    ) -> None:
+        """Reset every member; with seeds, draw the chosen rounds' opponents again."""
+        for member in self.members:
+            member.reset(mask, seeds)
+        idx = _select(self.n_rounds, mask)
+        chosen = _seeds_for(idx, self.n_rounds, seeds)
+        if chosen is not None:
+            self._draw(idx, chosen)
+
+    def act(self, core: Any, side: int) -> np.ndarray:
+        out = np.empty(self.n_rounds, dtype=np.int64)
+        for k, member in enumerate(self.members):
+            rounds = self.choice == k
+            if rounds.any():
+                out[rounds] = member.act(core, side)[rounds]
+        return out
+
+
+_MIXTURE_STREAM = 1 << 20  # the draw of members, apart from any member's own stream
+
+
 class CallableOpponent:
     """Wraps `fn(observation_14) -> int`, called once per round per decision."""
 
@@ -203,6 +251,8 @@ def make_opponent(
     `stream` separates the random streams of two opponents built from the same seed (the
     two sides of `bench play`); `tuning` replaces the experts' default weights.
     """
+    if name_or_callable == MIXTURE:
+        return MixtureOpponent(n_rounds, seed, tuning, stream)
     if isinstance(name_or_callable, str):
         return ExpertOpponent(name_or_callable, n_rounds, seed, tuning, stream)
     if isinstance(name_or_callable, Opponent):

@@ -130,3 +130,16 @@ variants:
     description: combined, with Eq. 11's aspect term in the zone
     algorithms: [dqn]
     set: {<<: *combined, scenario.weapon_zone.variants.calibrated.aspect_max_deg: 30.0}
+  paper_network:
+    description: the recurrent network at the paper's width (FC 256, LSTM 256, FC 256) and its squared loss (Eq. 22)
+    algorithms: [lstm_dqn_her]
+    set: {fc_before: [256], lstm_hidden_size: 256, fc_after: [256], loss: mse}
+
+  # ---- round 2, added after round 1 (paper, combined, the leave-one-outs) had run: agents
+  # trained against the expert or its levels beat the weak levels and never the trivial
+  # opponents (0/100 against `straight`), which they never met in training. The mixture
+  # draws each training round's opponent from every kind (straight, random, pursuit, evade,
+  # the levels, the expert).
+  combined_mixture:
+    description: combined, training against a mixture of every opponent instead of the curriculum
+    set: {<<: *combined, opponent_curriculum: null, opponent: mixture}
