@@ -19,13 +19,7 @@ LATEST := .venv-latest
 .PHONY: test reproduce ablations lint clean lock check-lock test-latest
 
 # A stale lock stops here, in one line, before anything is installed.
-check-# Every variant of paper_configs/experiments/ablations.yaml, 3 seeds, then the report
-# (reports/ablations.md beside REPORT.md). Resumable: finished runs are kept.
-ablations: check-lock $(STAMP)
-	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
-	$(VENV)/bin/bench report --runs runs --out reports --only ablations
-
-lock:
+check-lock:
 	@$(PYTHON) requirements/lock.py check
 
 # The venv is rebuilt from nothing whenever the lock changes, so it holds the lock and
@@ -58,6 +52,12 @@ reproduce: check-lock $(STAMP)
 	$(VENV)/bin/bench play --report reports/experts.md --rounds 100 --seed 0
 	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
+
+# Every variant of paper_configs/experiments/ablations.yaml, 3 seeds, then the report
+# (reports/ablations.md beside REPORT.md). Resumable: finished runs are kept.
+ablations: check-lock $(STAMP)
+	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
+	$(VENV)/bin/bench report --runs runs --out reports --only ablations
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference.

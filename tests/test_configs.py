@@ -53,7 +53,7 @@ def test_shipped_configs_load() -> None:
     assert fig11.checkpoint_every == 1000 and fig11.evaluation.rounds == 100
     assert set(fig11.evaluation.opponents) == {"expert", "pursuit", "evade", "straight", "random"}
     assert isinstance(fig12, DerivedExperiment) and fig12.uses.experiment == "fig10"
-    assert set(load_profiles()) == {"smoke", "quick", "paper"}
+    assert set(load_profiles()) == {"smoke", "quick", "ablation", "paper"}
     claims = load_paper_results()
     assert claims.win_rate_vs_expert["lstm_dqn_her"] == pytest.approx(0.60)
     assert claims.convergence_episode.fig10["fig9a"]["lstm_dqn"] == 700
@@ -172,7 +172,7 @@ def test_unknown_scenario(tmp_path: Path) -> None:
 def test_missing_files_and_names(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"absent\.yaml: experiment file not found"):
         load_experiment(tmp_path / "absent.yaml")
-    with pytest.raises(ConfigError, match=r"no experiment named 'fig99'; available: fig10"):
+    with pytest.raises(ConfigError, match=r"no experiment named 'fig99'; available: ablations, fig10"):
         load_experiment("fig99")
     with pytest.raises(ConfigError, match="unknown profile; allowed: smoke, quick, paper"):
         load_profile("huge")

@@ -65,7 +65,7 @@ def test_bad_aircraft_config_errors_name_file_field_and_allowed(tmp_path: Path):
     good = LIMITS.model_dump()
     cases = {
         "typo.yaml": ({**good, "nzmax": 9.0},
-                      "field 'nzmax': unknown field; allowed here: bank_hold, hard_deck_m"),
+                      "field 'nzmax': unknown field; allowed here: bank_hold, energy, hard_deck_m"),
         "missing.yaml": ({k: v for k, v in good.items() if k != "v_max"},
                          "field 'v_max': required field is missing"),
         "range.yaml": ({**good, "v_min": 500.0}, "v_min (500.0) must be below v_max"),
