@@ -105,3 +105,28 @@ def test_randomized_training_is_evaluated_from_the_fixed_posture() -> None:
     assert not fixed.randomize.enabled
     assert fixed.model_dump(exclude={"randomize"}) == game_arguments(config)[
         "scenario"].model_dump(exclude={"randomize"})
+
+
+def test_an_experiment_with_variants_is_never_the_default() -> None:
+    from benchmark.experiments.training import default_experiment
+
+    assert default_experiment("fig9c") == "fig11"
+    assert default_experiment("fig9a") == "fig10"
+
+
+def test_bench_train_resolves_a_variant(tmp_path: Path) -> None:
+    import argparse
+
+    from benchmark.commands import train as train_command
+
+    parser = argparse.ArgumentParser()
+    train_command.add_arguments(parser)
+    args = parser.parse_args(["dqn", "--experiment", "ablations", "--variant", "per_hit",
+                              "--profile", "ablation", "--runs", str(tmp_path)])
+    config, paths = train_command.resolve_from_args(args)
+    assert config.variant == "per_hit"
+    assert config.game["scenario"]["reward"]["env_reading"] == "per_hit"
+    assert paths.root.relative_to(tmp_path).parts[0] == "ablations.per_hit"
+    bad = parser.parse_args(["dqn", "--experiment", "ablations", "--variant", "nonesuch"])
+    with pytest.raises(ConfigError, match="unknown variant"):
+        train_command.resolve_from_args(bad)

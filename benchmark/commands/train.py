@@ -39,6 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--experiment", default=None,
                         help="experiment config (default: the one that lists the scenario: "
                              "fig10 for fig9a/fig9b, fig11 for fig9c)")
+    parser.add_argument("--variant", default=None,
+                        help="one of the experiment's variants (ablations.yaml): its "
+                             "overrides, under --set")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="override a hyperparameter or a run key (timesteps, minimax, "
@@ -64,7 +67,8 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
                               f"{tuned.algo!r}, not {args.algo!r}")
         overrides = {**tuned.params, **overrides}
     config = resolve_run(experiment, args.algo, args.scenario, args.seed, args.profile,
-                         load_profile(args.profile), load_hyperparams(), overrides)
+                         load_profile(args.profile), load_hyperparams(), overrides,
+                         args.variant)
     return config, RunPaths.of_config(args.runs, config)
 
 

@@ -267,12 +267,14 @@ def summarise_episodes(paths: RunPaths, last: int = 20) -> str:
 def default_experiment(scenario: str) -> str:
     """The first experiment (by name) that lists ``scenario``: fig10 for 9a/9b, fig11 for 9c.
 
-    Any other scenario (a path to a user's file) trains under fig11's settings.
+    Experiments with variants (ablations.yaml) are never a default. Any other scenario (a
+    path to a user's file) trains under fig11's settings.
     """
 
     for name in list_experiments():
         experiment = load_experiment(name)
-        if isinstance(experiment, Experiment) and scenario in experiment.scenarios:
+        if (isinstance(experiment, Experiment) and not experiment.variants
+                and scenario in experiment.scenarios):
             return name
     return "fig11"
 

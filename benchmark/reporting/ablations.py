@@ -134,8 +134,8 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.
         for opponent in HEADLINE_OPPONENTS:
             row[f"win % vs {opponent}"] = _percent(*t_interval(
                 _per_seed(runs, opponent, "win").to_list()))
-        for metric, label in (("win", "win % all"), ("loss", "loss % all"),
-                              ("crash", "crash % all")):
+        for metric, label in (("win", "win % all"), ("kill", "kill % all"),
+                              ("loss", "loss % all"), ("crash", "crash % all")):
             row[label] = _percent(*t_interval(_per_seed(runs, None, metric).to_list()))
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
@@ -182,7 +182,9 @@ def build_ablation_report(results: Results, out: Path | str,
         f"{FINAL_WINDOW:.0%} of checkpoints; cells are the mean over seeds with a "
         "Student-t 95 % interval. \"all\" averages every evaluation opponent. "
         "Δ is the change of \"win % all\" against the variant in column \"vs\" (Welch 95 % "
-        "interval; \"moves\": it excludes 0). Crashes: red went below the hard deck.", "",
+        "interval; \"moves\": it excludes 0). Kills: rounds red won by a third hit (the "
+        "rest of its wins are the opponent's crashes); crashes: red went below the hard "
+        "deck.", "",
         "[per-run scores (CSV)](tables/ablations_per_run.csv)", ""]
     for algo in sorted(set(scores["algo"]), key=lambda a: (a != "dqn", a)):
         lines += [f"## {display_name(algo)}", "",
