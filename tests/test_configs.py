@@ -172,9 +172,11 @@ def test_unknown_scenario(tmp_path: Path) -> None:
 def test_missing_files_and_names(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"absent\.yaml: experiment file not found"):
         load_experiment(tmp_path / "absent.yaml")
-    with pytest.raises(ConfigError, match=r"no experiment named 'fig99'; available: ablations, fig10"):
+    with pytest.raises(ConfigError,
+                       match=r"no experiment named 'fig99'; available: ablations, fig10"):
         load_experiment("fig99")
-    with pytest.raises(ConfigError, match="unknown profile; allowed: smoke, quick, ablation, paper"):
+    with pytest.raises(ConfigError,
+                       match="unknown profile; allowed: smoke, quick, ablation, paper"):
         load_profile("huge")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_paper_results(_write(tmp_path, "broken.yaml", "win_rate_vs_expert: [1,"))
