@@ -130,3 +130,32 @@ def test_bench_train_resolves_a_variant(tmp_path: Path) -> None:
     bad = parser.parse_args(["dqn", "--experiment", "ablations", "--variant", "nonesuch"])
     with pytest.raises(ConfigError, match="unknown variant"):
         train_command.resolve_from_args(bad)
+
+
+def test_posture_curriculum_is_checked_against_the_scenario() -> None:
+    stages = [[0, {"red.position_xyz_m": [0.0, 0.0, -6000.0]}], [100, {}]]
+    assert ablation_run(None, posture_curriculum=stages).posture_curriculum[0][0] == 0
+    with pytest.raises(ConfigError, match="posture_curriculum: .*no field 'rde'"):
+        ablation_run(None, posture_curriculum=[[0, {"rde.heading_deg": 0.0}]])
+    with pytest.raises(ConfigError, match="increasing"):
+        ablation_run(None, posture_curriculum=[[10, {}], [5, {}]])
+
+
+def test_posture_stages_start_rounds_from_each_stage_in_turn() -> None:
+    from benchmark.experiments.training import PostureStages
+
+    env = PostureStages(
+        gym.make("TZSG3D-v0", scenario="fig9c", opponent="straight"),
+        [(0, {"red.position_xyz_m": [0.0, 0.0, -6000.0],
+              "blue.position_xyz_m": [800.0, 0.0, -6000.0], "blue.heading_deg": 0.0}),
+         (3, {})])
+    starts = []
+    for _ in range(3):
+        env.reset(seed=0)
+        starts.append(env.unwrapped.core.state[0].copy())
+        for _ in range(2):
+            env.step(0)
+    tail, _, base = starts
+    assert tail[1, 0] - tail[0, 0] == pytest.approx(800.0)  # blue 800 m ahead of red
+    assert env.unwrapped.scenario.name == "fig9c"
+    assert base[1, 0] == pytest.approx(-1997.48) and base[0, 2] == pytest.approx(7000.19)

@@ -31,13 +31,14 @@ from envs.config_files import (
 )
 from envs.config_files import read_yaml as _read_yaml
 from envs.experts import EXPERT_NAMES
-from envs.scenario import list_scenarios
+from envs.scenario import ScenarioError, apply_overrides, list_scenarios
 
 ALGORITHM_ORDER: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "lstm_dqn_her")
 ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 # Keys of a run config that `--set` may change besides the algorithm's hyperparameters.
 RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
+    "posture_curriculum",
     "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
 )
 
@@ -233,6 +234,24 @@ class RunConfig(StrictModel):
     """``[[from_timestep, opponent], ...]``: the training opponent from each step on
     (``opponent`` before the first); None: ``opponent`` throughout."""
 
+    posture_curriculum: list[tuple[int, dict[str, Any]]] | None = None
+    """``[[from_timestep, {scenario key: value}], ...]``: training rounds from each step on
+    start under the run's scenario with these overrides (``red.position_xyz_m``,
+    ``randomize.enabled``, ...; an empty mapping: the scenario itself); None: the scenario
+    throughout. Evaluation always plays the scenario itself."""
+
+    @field_validator("posture_curriculum")
+    @classmethod
+    def _postures(cls, value: list[tuple[int, dict[str, Any]]] | None
+                  ) -> list[tuple[int, dict[str, Any]]] | None:
+        if value is None:
+            return None
+        steps = [step for step, _ in value]
+        if any(step < 0 for step in steps) or steps != sorted(steps):
+            raise ValueError(f"posture_curriculum: steps must be >= 0 and increasing, got "
+                             f"{steps}")
+        return value
+
     @field_validator("opponent_curriculum")
     @classmethod
     def _curriculum(cls, value: list[tuple[int, str]] | None) -> list[tuple[int, str]] | None:
@@ -255,7 +274,7 @@ class RunConfig(StrictModel):
         """The config as ``config.json`` stores it (keys that are unset are left out, so
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
-        for key in ("game", "variant", "opponent_curriculum"):
+        for key in ("game", "variant", "opponent_curriculum", "posture_curriculum"):
             if data[key] is None:
                 del data[key]
         return data
@@ -444,6 +463,7 @@ def resolve_run(
             name = key.removeprefix("hyperparams.")
             _set_dotted(config["hyperparams"], name, value)
     _check_run(config)
+    _check_postures(game, config.get("posture_curriculum"))
     cls = algos.ALGOS[algo].algorithm_class(bool(config["minimax"]))
     arguments = _as_build_arguments(config["hyperparams"])
     try:
@@ -460,6 +480,18 @@ def resolve_run(
         problems = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}"
                              for e in error.errors())
         raise ConfigError(f"run config of {algo} on {scenario}: {problems}") from None
+
+
+def _check_postures(game: Any, stages: Any) -> None:
+    """Every stage of a posture curriculum must make a valid scenario of the run's game."""
+    for _, overrides in stages or []:
+        if not isinstance(overrides, Mapping):
+            raise ConfigError(f"posture_curriculum: each stage is [step, {{scenario key: "
+                              f"value}}], got {overrides!r}")
+        try:
+            apply_overrides(game.scenario, overrides)
+        except ScenarioError as error:
+            raise ConfigError(f"posture_curriculum: {' '.join(str(error).split())}") from None
 
 
 def _check_run(config: Mapping[str, Any]) -> None:

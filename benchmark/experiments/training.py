@@ -40,10 +40,12 @@ from benchmark.experiments.runs import (
     read_json,
     write_json_atomic,
 )
+from envs.core import DogfightCore
 from envs.experts import make_opponent
 from envs.files import write_file_atomic
 from envs.info import REWARD_TERMS
 from envs.reward import normalise_episode_return
+from envs.scenario import apply_overrides
 
 if TYPE_CHECKING:
     from benchmark.experiments.configs import Experiment
@@ -67,6 +69,42 @@ class StepTimer(gym.Wrapper):
         result = self.env.step(action)
         self.seconds += time.perf_counter() - start
         return result
+
+
+class PostureStages(gym.Wrapper):
+    """Starts each training round under the scenario of the current stage of a posture
+    curriculum (counting this env's decisions); the game rules stay the run's own."""
+
+    def __init__(self, env: gym.Env, stages: list[tuple[int, dict[str, Any]]]) -> None:
+        super().__init__(env)
+        game = env.unwrapped
+        self.base = game.scenario
+        self.stages = [(int(start), apply_overrides(self.base, overrides))
+                       for start, overrides in stages]
+        self.decisions = 0
+        self.current: Any = None
+
+    def scenario_at(self, decisions: int) -> Any:
+        """The scenario rounds start from after ``decisions`` decisions."""
+        chosen = self.base
+        for start, scenario in self.stages:
+            if decisions >= start:
+                chosen = scenario
+        return chosen
+
+    def reset(self, **kwargs: Any) -> Any:
+        wanted = self.scenario_at(self.decisions)
+        if wanted is not self.current:
+            game = self.env.unwrapped
+            game.scenario = wanted
+            game.core = DogfightCore(wanted, n_rounds=1, backend=game.core.backend,
+                                     aircraft=game.core.limits)
+            self.current = wanted
+        return self.env.reset(**kwargs)
+
+    def step(self, action: Any) -> Any:
+        self.decisions += 1
+        return self.env.step(action)
 
 
 class OpponentCurriculum(BaseCallback):
@@ -214,7 +252,10 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     write_json_atomic(paths.config, config.as_json())
 
     start = time.perf_counter()
-    env = StepTimer(make_env(config))
+    game_env = make_env(config)
+    if config.posture_curriculum:
+        game_env = PostureStages(game_env, config.posture_curriculum)
+    env = StepTimer(game_env)
     scenario = env.unwrapped.scenario
     model = algos.build(config.algo, env, minimax=config.minimax, seed=config.seed,
                         **config.build_arguments())

@@ -143,3 +143,11 @@ variants:
   combined_mixture:
     description: combined, training against a mixture of every opponent instead of the curriculum
     set: {<<: *combined, opponent_curriculum: null, opponent: mixture}
+  combined_postures:
+    description: combined, training from easier postures first (on the target's tail at 800 m, then offset up to 1.5 km and 90 deg, then fig9c randomized)
+    set:
+      <<: *combined
+      posture_curriculum:
+        - [0, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [800.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 300.0, altitude_m: 100.0, heading_deg: 30.0, speed_mps: 30.0}}]
+        - [10000, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [1000.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 1500.0, altitude_m: 300.0, heading_deg: 90.0, speed_mps: 50.0}}]
+        - [25000, {}]
