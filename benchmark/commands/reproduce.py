@@ -21,7 +21,7 @@ from benchmark.experiments.configs import (
 )
 from benchmark.experiments.execution import execute_planned, write_manifest
 from benchmark.experiments.params_file import overrides_by_algorithm
-from benchmark.experiments.planning import plan_runs
+from benchmark.experiments.planning import parse_shard, plan_runs, shard_of
 from benchmark.experiments.ray_executor import ExecutorError, check_ray_arguments
 from benchmark.reporting.report import build_report
 
@@ -59,6 +59,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         choices=ALGORITHM_ORDER,
                         help="only the runs of these algorithms; default: every one the "
                              "experiments list")
+    parser.add_argument("--shard", default=None, metavar="K/N",
+                        help="run only the K-th of N disjoint shards of the planned runs "
+                             "(K from 1; the N shards together are every run once)")
     parser.add_argument("--no-report", action="store_true",
                         help="train and evaluate only; build the report later with bench report")
 
@@ -80,6 +83,11 @@ def run(args: argparse.Namespace) -> int:
                             parse_overrides(args.overrides),
                             overrides_by_algorithm(args.params), args.variants,
                             args.algorithms)
+        total = len(planned)
+        if args.shard is not None:
+            k, n = parse_shard(args.shard)
+            planned = shard_of(planned, k, n)
+            console.print(f"shard {k}/{n}: {len(planned)} of the {total} planned runs")
     except ConfigError as error:
         print_error(console, error)
         return 2

@@ -94,3 +94,36 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
         planned.append(PlannedRun(config, paths))
     planned.sort(key=lambda r: (-_COST_ORDER.get(r.config.algo, 1.0), r.label))
     return planned
+
+
+def unfinished_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int] | None,
+                    runs_root: Path) -> list[PlannedRun]:
+    """The runs ``bench reproduce`` would plan for these experiments that are not finished
+    under ``runs_root``, in directory order (what a report built from it lacks)."""
+    planned = plan_runs(experiments, profile_name, seeds, runs_root)
+    return sorted((run for run in planned if not run.finished),
+                  key=lambda r: r.paths.root.parts[-4:])
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """``"K/N"`` -> ``(K, N)`` with 1 <= K <= N (``--shard``)."""
+    k, sep, n = text.partition("/")
+    try:
+        shard = (int(k), int(n))
+    except ValueError:
+        shard = (0, 0)
+    if not sep or not 1 <= shard[0] <= shard[1]:
+        raise ConfigError(f"--shard {text!r}: expected K/N with 1 <= K <= N, e.g. 1/4")
+    return shard
+
+
+def shard_of(planned: Sequence[PlannedRun], k: int, n: int) -> list[PlannedRun]:
+    """The K-th of N disjoint shards of ``planned`` (K from 1), in ``planned``'s order.
+
+    Runs are dealt round-robin in the order of their directories, which depends only on
+    what was planned, never on what is finished: the N shards of one plan, run on any
+    machines on any days, together train every run once.
+    """
+    canonical = sorted(planned, key=lambda r: r.paths.root.parts[-4:])
+    mine = {id(run) for run in canonical[k - 1::n]}
+    return [run for run in planned if id(run) in mine]

@@ -189,6 +189,11 @@ def build_ablation_report(results: Results, out: Path | str,
     for algo in sorted(set(scores["algo"]), key=lambda a: (a != "dqn", a)):
         lines += [f"## {display_name(algo)}", "",
                   to_markdown(ablation_table(scores, algo, names)), ""]
+    run = set(scores["variant"])
+    waiting = [name for name in names if name not in run]
+    if waiting:
+        lines += [f"Not run yet ({len(waiting)} of {len(names)} variants): "
+                  f"{', '.join(waiting)}.", ""]
     lines += ["## Variants", ""]
     for name, variant in config.variants.items():
         changes = ", ".join(f"`{k}={v}`" for k, v in variant.set.items()) or "nothing"

@@ -19,7 +19,8 @@ from typing import Any
 
 import pandas as pd
 
-from benchmark.experiments.configs import load_experiment
+from benchmark.experiments.configs import ConfigError, list_experiments, load_experiment
+from benchmark.experiments.planning import unfinished_runs
 from benchmark.reporting import stats
 from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
@@ -166,7 +167,29 @@ def _manifest_lines(results: Results, runs_root: Path, out: Path) -> list[str]:
         if manifest.get(key):
             lines.append(f"- {key.replace('_utc', '')}: {manifest[key]} (UTC)")
     lines += ["", _runs_summary(results), ""]
+    lines += _missing_lines(results, runs_root)
     return lines
+
+
+def _missing_lines(results: Results, runs_root: Path) -> list[str]:
+    """The runs the manifest's experiments, profile and seeds plan that are not finished."""
+    manifest = results.manifest
+    experiments = [e for e in manifest.get("experiments", []) if e in list_experiments()]
+    if not experiments or not manifest.get("profile"):
+        return []
+    try:
+        missing = unfinished_runs(experiments, manifest["profile"], manifest.get("seeds"),
+                                  runs_root)
+    except ConfigError as error:
+        return [f"Which runs are missing could not be planned: {error}", ""]
+    if not missing:
+        return [f"Every run of {', '.join(experiments)} at profile {manifest['profile']} "
+                f"is finished.", ""]
+    shown = ", ".join("/".join(run.paths.root.parts[-4:]) for run in missing[:20])
+    more = f" and {len(missing) - 20} more" if len(missing) > 20 else ""
+    return [f"Missing: {len(missing)} run(s) of {', '.join(experiments)} at profile "
+            f"{manifest['profile']} are not finished under `{runs_root}` ({shown}{more}); "
+            "`bench reproduce` with the command above trains only those.", ""]
 
 
 def _duration(seconds: float) -> str:
