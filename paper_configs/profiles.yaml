@@ -22,3 +22,6 @@ paper:
   timesteps: null
   seeds: [0, 1, 2, 3, 4]        # the paper does not give its number of seeds
   evaluation_rounds: 100
+  # 300 checkpoints a run: each is evaluated as it is written and only the best (most wins
+  # against the expert) and the last stay on disk (the same numbers as keeping them all).
+  keep_checkpoints: best_and_last

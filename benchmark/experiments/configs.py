@@ -38,7 +38,7 @@ ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 # Keys of a run config that `--set` may change besides the algorithm's hyperparameters.
 RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
-    "posture_curriculum",
+    "posture_curriculum", "keep_checkpoints",
     "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
 )
 
@@ -193,9 +193,15 @@ class DerivedExperiment(StrictModel):
     uses: Uses
 
 
+KEEP_CHOICES: tuple[str, ...] = ("all", "best_and_last")
+
+
 class Profile(StrictModel):
     description: str = ""
     timesteps: int | None = Field(default=None, gt=0)
+    keep_checkpoints: Literal["all", "best_and_last"] = Field(
+        "all", description="best_and_last: each checkpoint is evaluated as it is written and "
+        "only the best and the last stay on disk")
     seeds: list[int] = Field(min_length=1)
     evaluation_rounds: int | None = Field(default=None, gt=0)
 
@@ -234,6 +240,10 @@ class RunConfig(StrictModel):
     """``[[from_timestep, opponent], ...]``: the training opponent from each step on
     (``opponent`` before the first); None: ``opponent`` throughout."""
 
+    keep_checkpoints: Literal["all", "best_and_last"] | None = None
+    """``best_and_last``: each checkpoint is evaluated as it is written and only the best
+    (most wins against the expert) and the last stay on disk; None: every one is kept and
+    evaluated after training. The same numbers either way."""
     posture_curriculum: list[tuple[int, dict[str, Any]]] | None = None
     """``[[from_timestep, {scenario key: value}], ...]``: training rounds from each step on
     start under the run's scenario with these overrides (``red.position_xyz_m``,
@@ -274,7 +284,8 @@ class RunConfig(StrictModel):
         """The config as ``config.json`` stores it (keys that are unset are left out, so
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
-        for key in ("game", "variant", "opponent_curriculum", "posture_curriculum"):
+        for key in ("game", "variant", "opponent_curriculum", "posture_curriculum",
+                    "keep_checkpoints"):
             if data[key] is None:
                 del data[key]
         return data
@@ -456,6 +467,8 @@ def resolve_run(
             "seed": experiment.evaluation.seed,
         },
     }
+    if profile.keep_checkpoints != "all":
+        config["keep_checkpoints"] = profile.keep_checkpoints
     for key, value in overrides.items():
         if key in RUN_KEYS:
             _set_dotted(config, key, value)

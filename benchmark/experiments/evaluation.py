@@ -226,6 +226,15 @@ def evaluate_checkpoint(
     return record if game is None else {**record, "scenario": config.scenario}
 
 
+def selection_key(record: dict[str, Any], opponent: str = "expert") -> tuple[int, ...] | None:
+    """How good a checkpoint's evaluation is against ``opponent``: most wins, then fewer
+    losses, then more training (None when it did not play that opponent)."""
+    result = record.get("opponents", {}).get(opponent)
+    if result is None:
+        return None
+    return (int(result["wins"]), -int(result["losses"]), int(record["timesteps"]))
+
+
 def evaluate_run(
     run: RunPaths, opponents: Sequence[str] | str | None = None, rounds: int | None = None,
     seed: int | None = None, progress: Progress | None = None,
@@ -245,6 +254,13 @@ def evaluate_run(
     config = run.load_config()
     chosen, n, s = evaluation_settings(config, opponents, rounds, seed)
     checkpoints = run.checkpoints()
+    if run.eval_dir.is_dir():  # checkpoints pruned after their evaluation count as done
+        on_disk = {step for step, _ in checkpoints}
+        for path in sorted(run.eval_dir.glob("step_*.json")):
+            step = checkpoint_timesteps(path)
+            if step not in on_disk and _same_settings(read_json(path), chosen, n, s):
+                checkpoints.append((step, None))
+        checkpoints.sort(key=lambda item: item[0])
     records: list[dict[str, Any]] = []
     if progress is not None:
         progress(0, len(checkpoints))
@@ -252,7 +268,7 @@ def evaluate_run(
     for done, (timesteps, path) in enumerate(checkpoints, start=1):
         target = run.evaluation(timesteps)
         stored = read_json(target) if target.exists() else None
-        if stored is not None and _same_settings(stored, chosen, n, s):
+        if stored is not None and (path is None or _same_settings(stored, chosen, n, s)):
             records.append(stored)
         else:
             record = evaluate_checkpoint(run, path, chosen, n, s)
@@ -262,7 +278,9 @@ def evaluate_run(
         if progress is not None:
             progress(done, len(checkpoints))
     if run.train_done.exists() and (evaluated or not run.eval_done.exists()):
-        write_json_atomic(run.eval_done, {"wall_s": time.perf_counter() - started,
+        # checkpoints evaluated while training (keep_checkpoints) count in its wall time
+        during = float(read_json(run.train_done).get("eval_s", 0.0))
+        write_json_atomic(run.eval_done, {"wall_s": time.perf_counter() - started + during,
                                           "checkpoints": len(records)})
     return records
 

@@ -33,6 +33,7 @@ from benchmark.experiments.configs import (
     load_experiment,
 )
 from benchmark.experiments.game import game_rules, rule_differences
+from benchmark.experiments.retention import EvaluateAndPrune
 from benchmark.experiments.runs import (
     EPISODE_COLUMNS,
     RunPaths,
@@ -240,7 +241,8 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
 
     Returns the content of ``train_done.json``: wall time and its split into gradient
     updates, environment steps, checkpoint writes and the rest (acting, replay buffer,
-    SB3's loop).
+    SB3's loop). With ``keep_checkpoints: best_and_last`` each checkpoint is evaluated
+    as it is written (:mod:`.retention`); that time is ``eval_s``, outside ``wall_s``.
     """
 
 
@@ -252,6 +254,9 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     write_json_atomic(paths.config, config.as_json())
 
     start = time.perf_counter()
+    pruner = None
+    if config.keep_checkpoints == "best_and_last":
+        pruner = on_checkpoint = EvaluateAndPrune(paths, on_checkpoint)
     game_env = make_env(config)
     if config.posture_curriculum:
         game_env = PostureStages(game_env, config.posture_curriculum)
@@ -273,13 +278,15 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     finally:
         log.write_episodes()
         env.close()
-    wall = time.perf_counter() - start
+    evaluating = pruner.seconds if pruner is not None else 0.0
+    wall = time.perf_counter() - start - evaluating
     done = {
         "wall_s": wall,
         "gradient_s": log.gradient_seconds,
         "env_s": env.seconds,
         "checkpoint_s": log.save_seconds,
         "other_s": wall - log.gradient_seconds - env.seconds - log.save_seconds,
+        "eval_s": evaluating,
         "timesteps": int(model.num_timesteps),
         "episodes": len(log.rows),
         "device": str(model.device),
@@ -331,6 +338,9 @@ def training_experiment(name: str | None, scenario: str) -> Experiment:
     return experiment
 
 
+_DECIDE_NO_NUMBER: tuple[str, ...] = ("keep_checkpoints",)
+
+
 def differing_keys(first: RunConfig | dict[str, Any],
                    second: RunConfig | dict[str, Any]) -> list[str]:
     """The keys whose values differ between two run configs (or exist in one; a config is
@@ -341,7 +351,7 @@ def differing_keys(first: RunConfig | dict[str, Any],
     second = second.as_json() if isinstance(second, RunConfig) else second
 
     keys = sorted(k for k in set(first) | set(second)
-                  if k != "game" and first.get(k) != second.get(k))
+                  if k not in ("game", *_DECIDE_NO_NUMBER) and first.get(k) != second.get(k))
     if "game" in first and "game" in second:
         keys += [f"game.{key}" for key in rule_differences(game_rules(first["game"]),
                                                            game_rules(second["game"]))]

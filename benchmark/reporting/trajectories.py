@@ -21,6 +21,7 @@ from matplotlib.lines import Line2D
 from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
 
 from benchmark.experiments.configs import DerivedExperiment, load_experiment
+from benchmark.experiments.evaluation import selection_key
 from benchmark.experiments.runs import RunPaths, is_recurrent, load_model, make_env
 from benchmark.reporting.results import display_name
 from envs.files import write_file_atomic
@@ -55,11 +56,11 @@ def best_checkpoint(
     for run in runs:
         seed = _seed_of(run)
         for record in run.evaluations():
-            result = record.get("opponents", {}).get(opponent)
+            ranked = selection_key(record, opponent)
             path = run.checkpoint(int(record["timesteps"]))
-            if result is None or not path.is_file():
+            if ranked is None or not path.is_file():
                 continue
-            key = (int(result["wins"]), -int(result["losses"]), int(record["timesteps"]), -seed)
+            key = (*ranked, -seed)
             if best is None or key > best[0]:
                 best = (key, run, path, record)
     if best is None:

@@ -50,9 +50,10 @@ from benchmark.experiments.configs import (
     load_hyperparams,
     resolve_run,
 )
-from benchmark.experiments.evaluation import evaluate_checkpoint, evaluate_run
+from benchmark.experiments.evaluation import evaluate_run
 from benchmark.experiments.params_file import write_params_file
-from benchmark.experiments.runs import RunPaths, write_json_atomic
+from benchmark.experiments.retention import evaluate_in_training
+from benchmark.experiments.runs import RunPaths
 from benchmark.experiments.training import train_run
 from benchmark.reporting.stats import final_win_rate, series_level
 from benchmark.tuning.search_spaces import suggest
@@ -235,8 +236,7 @@ def train_seed(trial: optuna.Trial, tuning: Tuning, config: RunConfig, paths: Ru
 
     def on_checkpoint(timesteps: int) -> None:
         if tuning.objective == "win_rate":
-            record = evaluate_checkpoint(paths, paths.checkpoint(timesteps))
-            write_json_atomic(paths.evaluation(timesteps), record)
+            record = evaluate_in_training(paths, timesteps)  # training's draws untouched
             value = checkpoint_win_rate(record)
         else:
             frame = pd.read_csv(paths.episodes_csv)
