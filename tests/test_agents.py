@@ -357,3 +357,30 @@ def test_bench_report_keeps_the_best_evaluated_checkpoint(runs: dict[str, RunPat
     agent = load_agent(tmp_path / "agents" / "fig11" / "dqn")
     assert agent.info["timesteps"] == 150
     assert "fig11/dqn" in (tmp_path / "agents" / "README.md").read_text()
+
+
+def test_bench_play_plays_an_agent_in_its_own_game_by_default(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """An agent of another reading (egocentric view, lift and drag, randomized training
+    postures) plays, without --scenario, the game it learned, from the fixed posture."""
+    experiment = load_experiment("fig11")
+    assert isinstance(experiment, Experiment)
+    overrides = parse_overrides([*TINY, *NETWORKS["dqn"], "scenario.observation.kind=egocentric",
+                                 "aircraft.energy.enabled=true",
+                                 "scenario.randomize={enabled: true, position_m: 500.0}"])
+    config = resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"),
+                         load_hyperparams(), overrides)
+    run = RunPaths.of_config(tmp_path / "runs", config)
+    train_run(config, run)
+    agent = export_agent(run, STEPS, tmp_path / "agent")
+    assert main(["play", "--red", f"agent:{agent}", "--blue", "straight", "--rounds", "3",
+                 "--json", "-"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["scenario"] == "fig9c" and summary["rounds"] == 3
+    from benchmark.matches.play import agent_game
+
+    scenario, aircraft = agent_game(f"agent:{agent}")
+    assert scenario.observation.kind == "egocentric" and aircraft.energy.enabled
+    assert not scenario.randomize.enabled
+    assert main(["play", "--red", f"agent:{agent}", "--scenario", "fig9c", "--rounds", "3"]) == 2
+    assert "egocentric" in capsys.readouterr().err

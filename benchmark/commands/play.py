@@ -19,6 +19,7 @@ from benchmark.matches.play import (
     AGENT_PREFIX,
     SIDE_NAMES,
     MatchResult,
+    agent_game,
     build_report,
     is_agent,
     make_player,
@@ -29,7 +30,7 @@ from envs.experts import EXPERT_NAMES
 from envs.files import write_atomic
 from envs.layout import BLUE, RED
 from envs.round_recorder import steps_per_frame
-from envs.scenario import ScenarioError
+from envs.scenario import ScenarioError, apply_overrides
 from envs.tacview import write_acmi
 
 
@@ -73,7 +74,9 @@ def player_spec(value: str) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sides = f"an expert ({', '.join(EXPERT_NAMES)}) or {AGENT_PREFIX}PATH, a kept agent"
-    parser.add_argument("--scenario", default="fig9c", help="scenario name or YAML path")
+    parser.add_argument("--scenario", default=None,
+                        help="scenario name or YAML path (default fig9c; with an agent on a "
+                             "side, the game it was trained in, from its fixed posture)")
     parser.add_argument("--red", default="expert", type=player_spec, metavar="POLICY",
                         help=f"red's policy: {sides} (default expert)")
     parser.add_argument("--blue", default="pursuit", type=player_spec, metavar="POLICY",
@@ -109,8 +112,21 @@ def run(args: argparse.Namespace) -> int:
         print(f"bench play: --acmi-round must be in 0..{args.rounds - 1}, got "
               f"{args.acmi_round}", file=sys.stderr)
         return 2
+    aircraft = None
+    agents = [(flag, spec) for flag, spec in (("--red", args.red), ("--blue", args.blue))
+              if is_agent(spec)]
     try:
-        scenario = resolve_scenario(args.scenario, args.weapon_zone)
+        if args.scenario is None and agents:
+            flag, spec = agents[0]
+            try:
+                scenario, aircraft = agent_game(spec)
+            except ValueError as error:  # AgentError: the agent named cannot be loaded
+                print(f"bench play: {flag}: {error}", file=sys.stderr)
+                return 2
+            if args.weapon_zone is not None:
+                scenario = apply_overrides(scenario, {"weapon_zone.active": args.weapon_zone})
+        else:
+            scenario = resolve_scenario(args.scenario or "fig9c", args.weapon_zone)
     except ScenarioError as error:
         print(f"bench play: {error}", file=sys.stderr)
         return 2
@@ -128,14 +144,14 @@ def run(args: argparse.Namespace) -> int:
             players.append(spec)
             continue
         try:
-            players.append(make_player(spec, args.rounds, args.seed, side, scenario))
+            players.append(make_player(spec, args.rounds, args.seed, side, scenario, aircraft))
         except ValueError as error:  # AgentError: a bad path; else another game's agent
             print(f"bench play: {flag}: {error}", file=sys.stderr)
             return 2
     result = play_match(
         scenario, players[RED], players[BLUE], args.rounds, args.seed,
         record_round=args.acmi_round if args.acmi else None, backend=args.backend,
-        record_rate_hz=args.acmi_rate,
+        record_rate_hz=args.acmi_rate, aircraft=aircraft,
     )
     if args.json == "-":
         print(json.dumps(result.summary(), indent=2))

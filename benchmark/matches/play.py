@@ -150,12 +150,13 @@ def play_match(
     record_round: int | None = None,
     backend: str = "numba",
     record_rate_hz: float = 10.0,
+    aircraft: Any = None,
 ) -> MatchResult:
     """Play ``rounds`` rounds at once; red and blue are expert names, ``agent:PATH``,
     callables or opponent objects (see :func:`make_player`).
 
     ``record_round`` keeps that round as a Tacview record at ``record_rate_hz`` frames per
-    second (``envs.round_recorder``).
+    second (``envs.round_recorder``). ``aircraft`` replaces the scenario's own limits.
     """
 
     if rounds < 1:
@@ -167,7 +168,7 @@ def play_match(
     elif weapon_zone is not None:
         scenario = apply_overrides(scenario, {"weapon_zone.active": weapon_zone})
     start = time.perf_counter()
-    core = DogfightCore(scenario, n_rounds=rounds, backend=backend)
+    core = DogfightCore(scenario, n_rounds=rounds, backend=backend, aircraft=aircraft)
     seeds = seed + np.arange(rounds)
     core.reset(seeds=seeds)
     players = [make_player(red, rounds, seed, stream=RED),
@@ -204,8 +205,18 @@ def is_agent(player: Any) -> bool:
     return isinstance(player, str) and player.startswith(AGENT_PREFIX)
 
 
+def agent_game(player: str) -> tuple[Scenario, Any]:
+    """``(scenario, aircraft)`` the agent ``agent:PATH`` was trained in, from the scenario's
+    own posture (a ``randomize`` section turned off, as its evaluation played)."""
+    game = load_agent(player.removeprefix(AGENT_PREFIX)).game
+    scenario = game.scenario
+    if scenario.randomize.enabled:
+        scenario = apply_overrides(scenario, {"randomize.enabled": False})
+    return scenario, game.aircraft
+
+
 def make_player(player: Any, rounds: int, seed: int = 0, stream: int = 0,
-                scenario: Scenario | None = None) -> Opponent:
+                scenario: Scenario | None = None, aircraft: Any = None) -> Opponent:
     """The opponent object of one side: ``agent:PATH`` loads that agent (checked against
     ``scenario`` when given, else against the core on its first move), anything else is
     ``envs.experts.make_opponent``'s (``stream`` keeps the two sides' draws apart)."""
@@ -213,7 +224,7 @@ def make_player(player: Any, rounds: int, seed: int = 0, stream: int = 0,
         return make_opponent(player, rounds, seed, stream=stream)
     agent = load_agent(player.removeprefix(AGENT_PREFIX))
     if scenario is not None:
-        agent.check_game(scenario)
+        agent.check_game(scenario, aircraft)
     return agent.as_opponent(rounds)
 
 
