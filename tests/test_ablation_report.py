@@ -1,0 +1,63 @@
+"""``reports/ablations.md``: every variant's runs side by side, with Student-t intervals
+over seeds and each variant's change against the reading it modifies."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from benchmark.cli import main
+from benchmark.experiments.runs import RunPaths
+from benchmark.reporting.ablations import reference_of, t_interval, welch_interval
+
+
+def _run(root: Path, variant: str, seed: int, wins: list[int]) -> None:
+    """A finished ablation run whose checkpoints won ``wins`` of 100 against the expert."""
+    paths = RunPaths.of(root, f"ablations.{variant}", "dqn", "fig9c", seed)
+    paths.eval_dir.mkdir(parents=True)
+    paths.config.write_text(json.dumps({"experiment": "ablations", "variant": variant,
+                                        "algo": "dqn", "scenario": "fig9c", "seed": seed}))
+    for k, won in enumerate(wins, start=1):
+        score = {"wins": won, "losses": 100 - won, "draws": 0, "hits_red": 3 * won,
+                 "hits_blue": 0, "kill_times_s": [10.0] * won, "mean_length": 50.0,
+                 "crashes_red": 0}
+        (paths.eval_dir / f"step_{1000 * k:07d}.json").write_text(json.dumps(
+            {"timesteps": 1000 * k, "episodes": k, "rounds": 100,
+             "opponents": {"expert": score, "straight": {**score, "wins": 0, "losses": 0,
+                                                         "draws": 100, "kill_times_s": []}}}))
+    for marker in (paths.train_done, paths.eval_done):
+        marker.write_text("{}")
+
+
+def test_intervals() -> None:
+    mean, low, high = t_interval([0.1, 0.2, 0.3])
+    assert mean == pytest.approx(0.2)
+    assert (low, high) == pytest.approx((0.2 - 0.2484, 0.2 + 0.2484), abs=1e-3)  # t_2 = 4.303
+    assert t_interval([0.4]) == (0.4, 0.4, 0.4)
+    difference, low, high = welch_interval([0.5, 0.6, 0.7], [0.1, 0.2, 0.3])
+    assert difference == pytest.approx(0.4) and 0.0 < low < 0.4 < high
+    names = ["paper", "combined", "egocentric", "combined_without_egocentric"]
+    assert [reference_of(n, names) for n in names] == [None, "paper", "paper", "combined"]
+
+
+def test_bench_report_writes_the_ablations_alone(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    for seed, (paper, combined) in enumerate(((0, 40), (2, 50), (1, 60))):
+        _run(runs, "paper", seed, [0, paper])
+        _run(runs, "combined", seed, [10, combined])
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    text = (out / "ablations.md").read_text()
+    assert not (out / "REPORT.md").exists()
+    rows = {line.split("|")[1].strip(): line for line in text.splitlines()
+            if line.startswith("| paper") or line.startswith("| combined")}
+    assert set(rows) == {"paper", "combined"}
+    # final window = the last checkpoint of two; "all" averages expert and straight
+    assert "| 50 [" in rows["combined"] and "| 25 [" in rows["combined"]
+    assert "moves" in rows["combined"] and "| paper |" in rows["combined"]
+    assert "Not run yet" in text and "egocentric" in text
+    assert (out / "tables" / "ablations_per_run.csv").is_file()
+    assert main(["report", "--runs", str(tmp_path / "none"), "--out", str(out),
+                 "--only", "ablations"]) == 1
