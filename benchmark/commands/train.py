@@ -68,7 +68,7 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
         overrides = {**tuned.params, **overrides}
     config = resolve_run(experiment, args.algo, args.scenario, args.seed, args.profile,
                          load_profile(args.profile), load_hyperparams(), overrides,
-                         args.variant)
+                         getattr(args, "variant", None))
     return config, RunPaths.of_config(args.runs, config)
 
 
