@@ -61,3 +61,14 @@ def test_bench_report_writes_the_ablations_alone(tmp_path: Path,
     assert (out / "tables" / "ablations_per_run.csv").is_file()
     assert main(["report", "--runs", str(tmp_path / "none"), "--out", str(out),
                  "--only", "ablations"]) == 1
+
+
+def test_a_variant_with_one_seed_gets_no_interval(tmp_path: Path) -> None:
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    for seed in range(3):
+        _run(runs, "paper", seed, [0, 10 * seed])
+    _run(runs, "egocentric", 0, [0, 90])
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    row = next(line for line in (out / "ablations.md").read_text().splitlines()
+               if line.startswith("| egocentric"))
+    assert "needs 2+ seeds each" in row and "moves" not in row

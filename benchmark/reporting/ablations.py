@@ -11,7 +11,8 @@ columns first average a run over every evaluation opponent.
 A variant named ``X_without_Y`` or ``X_Y`` (its name starts with another variant's name
 and an underscore) is compared with that variant; any other with the experiment's first
 variant (the paper-literal reading). The change is a difference of seed means with a
-Welch 95 % interval; "moves" marks an interval that excludes zero.
+Welch 95 % interval (only with 2 seeds or more on each side); "moves" marks an interval
+that excludes zero.
 """
 
 from __future__ import annotations
@@ -141,9 +142,14 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.
                               ("hits_taken", "hits taken/round")):
             row[label] = _rate(*t_interval(_per_seed(runs, None, metric).to_list()))
         reference = reference_of(variant, present)
+        seeds = min(runs["seed"].nunique(),
+                    mine[mine["variant"] == (reference or variant)]["seed"].nunique())
         if reference is None:
             row["vs"] = ""
             row["Δ win % all"] = ""
+        elif seeds < 2:  # no interval from one seed: its spread is unknown
+            row["vs"] = reference
+            row["Δ win % all"] = "– (needs 2+ seeds each)"
         else:
             difference, low, high = welch_interval(
                 _per_seed(runs, None, "win").to_list(),

@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined]
+keep_agents: [paper, combined, combined_mixture]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
