@@ -117,6 +117,14 @@ class Variant(StrictModel):
         return value
 
 
+def _staged(key: str, stages: list[Any] | None) -> list[Any] | None:
+    """A curriculum's ``[[step, stage], ...]``, its steps checked >= 0 and increasing."""
+    steps = [step for step, _ in stages or []]
+    if any(step < 0 for step in steps) or steps != sorted(steps):
+        raise ValueError(f"{key}: steps must be >= 0 and increasing, got {steps}")
+    return stages
+
+
 class Experiment(StrictModel):
     """An experiment that trains runs: algorithms x scenarios (x variants), each over the
     profile's seeds."""
@@ -254,24 +262,12 @@ class RunConfig(StrictModel):
     @classmethod
     def _postures(cls, value: list[tuple[int, dict[str, Any]]] | None
                   ) -> list[tuple[int, dict[str, Any]]] | None:
-        if value is None:
-            return None
-        steps = [step for step, _ in value]
-        if any(step < 0 for step in steps) or steps != sorted(steps):
-            raise ValueError(f"posture_curriculum: steps must be >= 0 and increasing, got "
-                             f"{steps}")
-        return value
+        return _staged("posture_curriculum", value)
 
     @field_validator("opponent_curriculum")
     @classmethod
     def _curriculum(cls, value: list[tuple[int, str]] | None) -> list[tuple[int, str]] | None:
-        if value is None:
-            return None
-        steps = [step for step, _ in value]
-        if any(step < 0 for step in steps) or steps != sorted(steps):
-            raise ValueError(f"opponent_curriculum: steps must be >= 0 and increasing, got "
-                             f"{steps}")
-        for _, name in value:
+        for _, name in _staged("opponent_curriculum", value) or []:
             _known(name, EXPERT_NAMES, "opponent")
         return value
 
