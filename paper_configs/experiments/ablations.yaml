@@ -147,7 +147,19 @@ variants:
     description: combined, training from easier postures first (on the target's tail at 800 m, then offset up to 1.5 km and 90 deg, then fig9c randomized)
     set:
       <<: *combined
-      posture_curriculum:
+      posture_curriculum: &postures
         - [0, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [800.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 300.0, altitude_m: 100.0, heading_deg: 30.0, speed_mps: 30.0}}]
         - [10000, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [1000.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 1500.0, altitude_m: 300.0, heading_deg: 90.0, speed_mps: 50.0}}]
         - [25000, {}]
+
+  # ---- round 3, added after round 2 (the mixture; combined_postures was written in round 2
+  # and had not run): no agent of rounds 1-2 scored a hit (0.01 hits a round). The easy
+  # postures and the mixture together: the kills a learner is handed on the tail of
+  # `straight` or `random`, then the same opponents from farther away.
+  combined_postures_mixture:
+    description: combined_postures, training against the mixture of every opponent instead of the curriculum
+    set:
+      <<: *combined
+      opponent_curriculum: null
+      opponent: mixture
+      posture_curriculum: *postures
