@@ -163,3 +163,23 @@ variants:
       opponent_curriculum: null
       opponent: mixture
       posture_curriculum: *postures
+
+  # ---- round 4, added after the DQN runs of round 3: still no hits from the easy postures
+  # against the curriculum or the mixture, while a one-seed check (DQN, combined, 20,000
+  # decisions, 800 m behind `straight`) won 90 % of its training rounds from 5,000
+  # decisions on. The opponents that can be killed first, then every kind; and the same with
+  # epsilon's decay over the first stage only (10 % of the run instead of 30 %: at 30 % the
+  # first stage is played at epsilon 0.99 to 0.37).
+  combined_postures_easy_first:
+    description: combined_postures, against `straight`, then `random`, then the mixture (0, 10,000, 25,000 decisions)
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+  combined_postures_easy_first_fast_eps:
+    description: combined_postures_easy_first with epsilon decayed over 10 % of the run
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      exploration_fraction: 0.1
