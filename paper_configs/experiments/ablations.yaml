@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -183,3 +183,16 @@ variants:
       opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
       posture_curriculum: *postures
       exploration_fraction: 0.1
+
+  # ---- round 5, fixed before round 4 had finished: the same training 4x as long (the
+  # largest DQN budget this machine runs in an afternoon), epsilon decayed over the same
+  # first 15,000 decisions.
+  combined_postures_easy_first_long:
+    description: combined_postures_easy_first trained for 200,000 decisions (epsilon's decay over the same first 15,000)
+    algorithms: [dqn]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 200000
+      exploration_fraction: 0.075
