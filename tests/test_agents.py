@@ -384,3 +384,49 @@ def test_bench_play_plays_an_agent_in_its_own_game_by_default(
     assert not scenario.randomize.enabled
     assert main(["play", "--red", f"agent:{agent}", "--scenario", "fig9c", "--rounds", "3"]) == 2
     assert "egocentric" in capsys.readouterr().err
+    # --posture: the same game from another scenario's initial states (fig9a here)
+    assert main(["play", "--red", f"agent:{agent}", "--blue", "straight", "--posture", "fig9a",
+                 "--rounds", "3", "--json", "-"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["scenario"] == "fig9c@fig9a"
+    from benchmark.matches.play import with_posture
+    from envs.scenario import load_scenario
+
+    moved = with_posture(scenario, "fig9a")
+    fig9a = load_scenario("fig9a")
+    assert (moved.red, moved.blue) == (fig9a.red, fig9a.blue)
+    assert moved.observation == scenario.observation and moved.reward == scenario.reward
+    assert main(["play", "--red", f"agent:{agent}", "--posture", "fig9z", "--rounds", "1"]) == 2
+    assert "fig9z" in capsys.readouterr().err
+
+
+def test_agents_report_plays_every_agent_from_every_posture(
+        kept: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`bench play --agents-report`: one row per posture and opponent for each kept agent,
+    each the match `bench play --posture` plays (same seeds, same counts)."""
+    from benchmark.matches.agent_postures import AGENT_OPPONENTS
+    from benchmark.matches.play import POSTURES
+
+    root = tmp_path / "agents"
+    for algo, path in kept.items():
+        shutil.copytree(path, root / algo)
+    report = tmp_path / "postures.md"
+    assert main(["play", "--agents-report", str(report), "--agents", str(root),
+                 "--rounds", "3"]) == 0
+    capsys.readouterr()
+    text = report.read_text()
+    for algo in kept:
+        section = text.split(f"## {algo}\n")[1].split("\n## ")[0]
+        rows = [line.split(" | ") for line in section.splitlines() if line.startswith("| fig9")]
+        assert [(r[0].strip("| "), r[1]) for r in rows] == [
+            (p, o) for p in POSTURES for o in AGENT_OPPONENTS]
+        for posture, opponent in (("fig9a", "straight"), ("fig9c", "expert")):
+            row = next(r for r in rows if r[0].strip("| ") == posture and r[1] == opponent)
+            assert main(["play", "--red", f"agent:{root / algo}", "--blue", opponent,
+                         "--posture", posture, "--rounds", "3", "--json", "-"]) == 0
+            summary = json.loads(capsys.readouterr().out)
+            assert [int(row[2]), int(row[4]), int(row[5])] == [
+                summary["red_wins"], summary["blue_wins"], summary["draws"]]
+    assert main(["play", "--agents-report", str(report), "--agents", str(tmp_path / "none"),
+                 "--rounds", "1"]) == 2
+    assert "no kept agent" in capsys.readouterr().err

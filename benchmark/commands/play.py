@@ -15,6 +15,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from benchmark.matches.agent_postures import AGENT_OPPONENTS, build_agent_postures_report
 from benchmark.matches.play import (
     AGENT_PREFIX,
     SIDE_NAMES,
@@ -25,6 +26,7 @@ from benchmark.matches.play import (
     make_player,
     play_match,
     resolve_scenario,
+    with_posture,
 )
 from envs.experts import EXPERT_NAMES
 from envs.files import write_atomic
@@ -77,6 +79,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", default=None,
                         help="scenario name or YAML path (default fig9c; with an agent on a "
                              "side, the game it was trained in, from its fixed posture)")
+    parser.add_argument("--posture", default=None,
+                        help="play from this scenario's initial posture (name or YAML path) "
+                             "under the game rules of --scenario or of the agent")
     parser.add_argument("--red", default="expert", type=player_spec, metavar="POLICY",
                         help=f"red's policy: {sides} (default expert)")
     parser.add_argument("--blue", default="pursuit", type=player_spec, metavar="POLICY",
@@ -94,6 +99,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write the summary as JSON to this path ('-' for stdout)")
     parser.add_argument("--report", default=None,
                         help="play the experts report's match-ups and write it (Markdown) here")
+    parser.add_argument("--agents-report", default=None, metavar="PATH",
+                        help="play every kept agent under --agents from each posture against "
+                             f"{', '.join(AGENT_OPPONENTS)} and write the table (Markdown) here")
+    parser.add_argument("--agents", default="reports/agents", metavar="DIR",
+                        help="kept agents for --agents-report (default reports/agents)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -107,6 +117,15 @@ def run(args: argparse.Namespace) -> int:
         text = build_report(args.rounds, args.seed)
         write_atomic(args.report, text)
         print(f"wrote {args.report}")
+        return 0
+    if args.agents_report:
+        try:
+            text = build_agent_postures_report(args.agents, args.rounds, args.seed)
+        except (FileNotFoundError, ValueError) as error:
+            print(f"bench play: --agents-report: {error}", file=sys.stderr)
+            return 2
+        write_atomic(args.agents_report, text)
+        print(f"wrote {args.agents_report}")
         return 0
     if args.acmi and not 0 <= args.acmi_round < args.rounds:
         print(f"bench play: --acmi-round must be in 0..{args.rounds - 1}, got "
@@ -127,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
                 scenario = apply_overrides(scenario, {"weapon_zone.active": args.weapon_zone})
         else:
             scenario = resolve_scenario(args.scenario or "fig9c", args.weapon_zone)
+        if args.posture is not None:
+            scenario = with_posture(scenario, args.posture)
     except ScenarioError as error:
         print(f"bench play: {error}", file=sys.stderr)
         return 2

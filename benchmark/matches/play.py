@@ -92,6 +92,11 @@ class MatchResult:
         """Rounds that ended with a side's health shot to 0."""
         return int(np.sum(self.end_reason == REASON_KILL))
 
+    def kills_by(self, side: int) -> int:
+        """Rounds this side won by shooting the opponent's health to 0."""
+        won = self.outcome == (RED_WIN if side == RED else BLUE_WIN)
+        return int(np.sum(won & (self.end_reason == REASON_KILL)))
+
     @property
     def kill_rate(self) -> float:
         return self.kills / self.rounds
@@ -138,6 +143,15 @@ def resolve_scenario(name_or_path: str, weapon_zone: str | None = None) -> Scena
             f"allowed: {', '.join(variants)}"
         )
     return apply_overrides(scenario, {"weapon_zone.active": weapon_zone})
+
+
+def with_posture(scenario: Scenario, posture: str) -> Scenario:
+    """``scenario``'s game rules from the initial posture (both sides' ``red``/``blue``
+    sections) of scenario ``posture``, a name or YAML path: a kept agent's own game played
+    from postures it was not trained on."""
+    start = load_scenario(posture)
+    return scenario.model_copy(update={"red": start.red, "blue": start.blue,
+                                       "name": f"{scenario.name}@{start.name}"})
 
 
 def play_match(
