@@ -72,3 +72,16 @@ def test_a_variant_with_one_seed_gets_no_interval(tmp_path: Path) -> None:
     row = next(line for line in (out / "ablations.md").read_text().splitlines()
                if line.startswith("| egocentric"))
     assert "needs 2+ seeds each" in row and "moves" not in row
+
+
+def test_a_variant_whose_reference_did_not_run_gets_no_difference(tmp_path: Path) -> None:
+    """combined_without_egocentric modifies combined: with combined not run, its row names
+    combined and gives no Δ, rather than a Δ against whichever variant ran first."""
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    for seed in range(3):
+        _run(runs, "paper", seed, [0, 10 * seed])
+        _run(runs, "combined_without_egocentric", seed, [0, 50 + seed])
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    row = next(line for line in (out / "ablations.md").read_text().splitlines()
+               if line.startswith("| combined_without_egocentric"))
+    assert "| combined | – (not run) |" in row and "moves" not in row

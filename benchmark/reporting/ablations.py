@@ -141,12 +141,15 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
             row[label] = _rate(*t_interval(_per_seed(runs, None, metric).to_list()))
-        reference = reference_of(variant, present)
+        reference = reference_of(variant, names)  # what it modifies, run or not
         seeds = min(runs["seed"].nunique(),
                     mine[mine["variant"] == (reference or variant)]["seed"].nunique())
         if reference is None:
             row["vs"] = ""
             row["Δ win % all"] = ""
+        elif reference not in present:
+            row["vs"] = reference
+            row["Δ win % all"] = "– (not run)"
         elif seeds < 2:  # no interval from one seed: its spread is unknown
             row["vs"] = reference
             row["Δ win % all"] = "– (needs 2+ seeds each)"
