@@ -12,6 +12,7 @@ against that record.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from itertools import islice, takewhile
 from typing import Any
 
@@ -19,6 +20,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 import algos
 import envs  # noqa: F401  (registers the ids)
@@ -96,7 +99,7 @@ def _capture_minibatches(buffer: HerSequenceReplayBuffer) -> list[Batch]:
     def recording_sample(batch_size: int, env: Any = None) -> SequenceSamples:
         samples = sample(batch_size, env)
         env_idx, start = starts_seen.pop()
-        batches.append(Batch(start, env_idx, int(buffer.env_rows_written[0]), samples))
+        batches.append(Batch(start, env_idx, int(buffer.env_rows_written.max()), samples))
         return samples
 
     buffer.sample_starts = recording_starts  # type: ignore[method-assign]
@@ -104,16 +107,17 @@ def _capture_minibatches(buffer: HerSequenceReplayBuffer) -> list[Batch]:
     return batches
 
 
-def _train(minimax: bool) -> tuple[Any, StepRecorder, list[Batch]]:
-    recorder = StepRecorder(gym.make("TZSG3D-Goal-v0", scenario="fig9c", opponent="random"))
+def _train(minimax: bool, n_envs: int = 1) -> tuple[Any, list[StepRecorder], list[Batch]]:
+    recorders = [StepRecorder(gym.make("TZSG3D-Goal-v0", scenario="fig9c", opponent="random"))
+                 for _ in range(n_envs)]
     model = algos.build(
         "lstm_dqn_her",
-        recorder,
+        DummyVecEnv([partial(Monitor, recorder) for recorder in recorders]),
         minimax=minimax,
         seed=3,
         sequence_length=SEQUENCE_LENGTH,
         batch_size=16,
-        buffer_size=BUFFER_SIZE,
+        buffer_size=BUFFER_SIZE * n_envs,
         learning_starts=40,
         train_freq=10,
         lstm_hidden_size=8,
@@ -124,8 +128,8 @@ def _train(minimax: bool) -> tuple[Any, StepRecorder, list[Batch]]:
         device="cpu",
     )
     batches = _capture_minibatches(model.replay_buffer)
-    model.learn(TOTAL_STEPS)
-    return model, recorder, batches
+    model.learn(TOTAL_STEPS * n_envs)
+    return model, recorders, batches
 
 
 def _rest_of_episode(log: list[Row], start: int) -> list[Row]:
@@ -134,20 +138,23 @@ def _rest_of_episode(log: list[Row], start: int) -> list[Row]:
     return list(takewhile(lambda r: r.episode == episode, islice(log, start + 1, None)))
 
 
-@pytest.mark.parametrize("minimax", [False, True], ids=["plain", "minimax"])
+@pytest.mark.parametrize(("minimax", "n_envs"), [(False, 1), (True, 1), (False, 2)],
+                         ids=["plain", "minimax", "plain-2-envs"])
 def test_relabelled_rewards_are_what_the_env_pays_even_after_the_buffer_wraps(
-    minimax: bool,
+    minimax: bool, n_envs: int,
 ) -> None:
-    model, recorder, batches = _train(minimax)
-    env = recorder.unwrapped
+    """With several envs (``n_envs`` training rounds at once) each env has its own rows:
+    every sequence is checked against the record of the env it was drawn from."""
+    model, recorders, batches = _train(minimax, n_envs)
+    env = recorders[0].unwrapped
     buffer = model.replay_buffer
     rows = buffer.rows
     original_goal = env.goal_reward.desired_goal
-    log = recorder.rows
 
     assert rows == BUFFER_SIZE
-    assert len(log) == int(buffer.env_rows_written[0])  # the recorder mirrors the layout
-    assert len(log) > 5 * rows, "the buffer must wrap several times during the run"
+    for index, recorder in enumerate(recorders):  # each recorder mirrors its env's layout
+        assert len(recorder.rows) == int(buffer.env_rows_written[index])
+        assert len(recorder.rows) > 5 * rows, "the buffer must wrap several times"
     assert model._n_updates == len(batches) > 20
 
     checked = relabelled_steps = bonus_steps = wrapped_steps = straddling = 0
@@ -157,9 +164,10 @@ def test_relabelled_rewards_are_what_the_env_pays_even_after_the_buffer_wraps(
         desired = s.observations["desired_goal"].numpy()
         rewards = s.rewards.numpy()
         mask = s.mask.numpy().astype(bool)
-        assert np.all(batch.env_idx == 0)
+        assert set(batch.env_idx.tolist()) <= set(range(n_envs))
         for b, start in enumerate(batch.starts):
             start = int(start)
+            log = recorders[int(batch.env_idx[b])].rows
             goal = desired[b, 0]
             relabelled = not np.array_equal(goal, original_goal)
             first = log[start]
@@ -193,5 +201,7 @@ def test_relabelled_rewards_are_what_the_env_pays_even_after_the_buffer_wraps(
     assert 0 < bonus_steps < relabelled_steps  # both reward cases of the goal contract occur
     assert wrapped_steps > 0.5 * checked  # most samples come from rows written over again
     assert straddling > 0  # and some sequences run across the end of the circular storage
-    bases = {float(r.info["reward_base"]) for r in log if r.info is not None}
+    if n_envs > 1:
+        assert {int(e) for batch in batches for e in batch.env_idx} == set(range(n_envs))
+    bases = {float(r.info["reward_base"]) for r in recorders[0].rows if r.info is not None}
     assert len(bases) > 3, "reward_base should vary, or a stale one could go unnoticed"

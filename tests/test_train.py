@@ -125,3 +125,40 @@ def test_cli_rejects_bad_input(tmp_path: Path) -> None:
     bad = bench("rainbow")
     assert bad.returncode == 2 and "invalid choice" in bad.stderr
     assert not any(tmp_path.iterdir())  # nothing was written
+
+
+def test_rounds_played_at_once(tmp_path: Path, dqn_run: RunPaths) -> None:
+    """``n_envs``: the run's decisions come from that many rounds stepped together; the
+    log keeps one row per finished round, checkpoints fall where they did, and a seed
+    still fixes every number. Left unset, the stored config has no such key."""
+    import torch as th
+
+    from benchmark.experiments.configs import ConfigError
+
+    config = _config(extra=["n_envs=4"])
+    assert config.as_json()["n_envs"] == 4 and "n_envs" not in _config().as_json()
+    first, second = RunPaths(tmp_path / "a"), RunPaths(tmp_path / "b")
+    train_run(config, first)
+    train_run(config, second)
+    done = read_json(first.train_done)
+    assert done["timesteps"] == 1200 and done["n_envs"] == 4
+    assert [step for step, _ in first.checkpoints()] == [400, 800, 1200]
+    frame = pd.read_csv(first.episodes_csv)
+    assert (frame["timesteps"] % 4 == 0).all() and frame["timesteps"].is_monotonic_increasing
+    # four rounds at a time: the finished ones hold every decision but those of the four
+    # rounds still going at the end
+    assert 1200 - 4 * 300 < frame["length"].sum() <= 1200
+    assert not frame.equals(pd.read_csv(dqn_run.episodes_csv))
+    pd.testing.assert_frame_equal(frame, pd.read_csv(second.episodes_csv))
+
+    def weights(paths: RunPaths) -> dict[str, th.Tensor]:
+        with zipfile.ZipFile(paths.checkpoints()[-1][1]) as archive, \
+                archive.open("policy.pth") as handle:
+            return th.load(handle, map_location="cpu")
+
+    a, b = weights(first), weights(second)
+    assert all(th.equal(a[k], b[k]) for k in a)
+    for bad, message in (("n_envs=3", "checkpoint_every: 400 is not a multiple of n_envs 3"),
+                         ("n_envs=0", "n_envs: expected a positive integer")):
+        with pytest.raises(ConfigError, match=message):
+            _config(extra=[bad])

@@ -84,7 +84,7 @@ def test_curriculum_is_checked() -> None:
 
 def test_curriculum_swaps_the_training_opponent_at_its_steps() -> None:
     env = gym.make("TZSG3D-v0", scenario="fig9c", opponent="expert")
-    curriculum = OpponentCurriculum(env, [(0, "random"), (10, "expert_2")])
+    curriculum = OpponentCurriculum([env], [(0, "random"), (10, "expert_2")])
 
     class Clock:
         num_timesteps = 0
@@ -159,3 +159,18 @@ def test_posture_stages_start_rounds_from_each_stage_in_turn() -> None:
     assert tail[1, 0] - tail[0, 0] == pytest.approx(800.0)  # blue 800 m ahead of red
     assert env.unwrapped.scenario.name == "fig9c"
     assert base[1, 0] == pytest.approx(-1997.48) and base[0, 2] == pytest.approx(7000.19)
+
+
+def test_posture_stages_count_the_runs_decisions_with_several_envs() -> None:
+    """With n_envs rounds stepped together, a stage starts at the run's decision count:
+    each step of one env is n_envs decisions of the run."""
+    from benchmark.experiments.training import PostureStages
+
+    env = PostureStages(gym.make("TZSG3D-v0", scenario="fig9c", opponent="straight"),
+                        [(0, {"blue.heading_deg": 0.0}), (4, {})], n_envs=2)
+    env.reset(seed=0)
+    assert env.unwrapped.scenario.blue.heading_deg == 0.0
+    env.step(0)
+    assert env.scenario_at(env.decisions).blue.heading_deg == 0.0  # 2 decisions: stage 1
+    env.step(0)
+    assert env.scenario_at(env.decisions).blue.heading_deg == 180.0  # 4: the scenario

@@ -38,7 +38,7 @@ ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 # Keys of a run config that `--set` may change besides the algorithm's hyperparameters.
 RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
-    "posture_curriculum", "keep_checkpoints",
+    "posture_curriculum", "keep_checkpoints", "n_envs",
     "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
 )
 
@@ -252,6 +252,11 @@ class RunConfig(StrictModel):
     """``best_and_last``: each checkpoint is evaluated as it is written and only the best
     (most wins against the expert) and the last stay on disk; None: every one is kept and
     evaluated after training. The same numbers either way."""
+    n_envs: int | None = None
+    """Training rounds played at once (SB3's ``DummyVecEnv``); None: one. Each step of
+    the vector env is ``n_envs`` decisions, so SB3's ``train_freq`` and
+    ``target_update_interval`` count ``n_envs`` decisions per unit: a hyperparameter of
+    the run, not only of its speed."""
     posture_curriculum: list[tuple[int, dict[str, Any]]] | None = None
     """``[[from_timestep, {scenario key: value}], ...]``: training rounds from each step on
     start under the run's scenario with these overrides (``red.position_xyz_m``,
@@ -281,10 +286,15 @@ class RunConfig(StrictModel):
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
         for key in ("game", "variant", "opponent_curriculum", "posture_curriculum",
-                    "keep_checkpoints"):
+                    "keep_checkpoints", "n_envs"):
             if data[key] is None:
                 del data[key]
         return data
+
+    @property
+    def envs(self) -> int:
+        """Training rounds played at once (``n_envs``, 1 when unset)."""
+        return self.n_envs or 1
 
     def build_arguments(self) -> dict[str, Any]:
         """The keyword arguments of ``algos.build`` (``fc_before`` lists as tuples)."""
@@ -511,6 +521,14 @@ def _check_run(config: Mapping[str, Any]) -> None:
             raise ConfigError(f"{key}: expected a positive integer, got {value!r}")
     if not isinstance(config["minimax"], bool):
         raise ConfigError(f"minimax: expected true or false, got {config['minimax']!r}")
+    n_envs = config.get("n_envs")
+    if n_envs is not None:
+        if not isinstance(n_envs, int) or isinstance(n_envs, bool) or n_envs <= 0:
+            raise ConfigError(f"n_envs: expected a positive integer, got {n_envs!r}")
+        for key in ("timesteps", "checkpoint_every"):
+            if config[key] % n_envs:
+                raise ConfigError(f"{key}: {config[key]} is not a multiple of n_envs {n_envs} "
+                                  "(each step of the vector env is n_envs decisions)")
     try:
         _known(config["opponent"], EXPERT_NAMES, "opponent")
         Evaluation.model_validate(config["evaluation"])

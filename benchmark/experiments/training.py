@@ -15,6 +15,7 @@ import shutil
 import time
 from collections.abc import Callable
 from datetime import UTC, datetime
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
@@ -23,6 +24,8 @@ import pandas as pd
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 import algos
 from benchmark.experiments.configs import (
@@ -74,14 +77,17 @@ class StepTimer(gym.Wrapper):
 
 class PostureStages(gym.Wrapper):
     """Starts each training round under the scenario of the current stage of a posture
-    curriculum (counting this env's decisions); the game rules stay the run's own."""
+    curriculum; the game rules stay the run's own. The run's decisions are counted as this
+    env's times ``n_envs`` (the envs of a vector env step together)."""
 
-    def __init__(self, env: gym.Env, stages: list[tuple[int, dict[str, Any]]]) -> None:
+    def __init__(self, env: gym.Env, stages: list[tuple[int, dict[str, Any]]],
+                 n_envs: int = 1) -> None:
         super().__init__(env)
         game = env.unwrapped
         self.base = game.scenario
         self.stages = [(int(start), apply_overrides(self.base, overrides))
                        for start, overrides in stages]
+        self.n_envs = n_envs
         self.decisions = 0
         self.current: Any = None
 
@@ -104,16 +110,16 @@ class PostureStages(gym.Wrapper):
         return self.env.reset(**kwargs)
 
     def step(self, action: Any) -> Any:
-        self.decisions += 1
+        self.decisions += self.n_envs
         return self.env.step(action)
 
 
 class OpponentCurriculum(BaseCallback):
-    """Replaces the training env's opponent at the steps of ``opponent_curriculum``."""
+    """Replaces the training envs' opponent at the steps of ``opponent_curriculum``."""
 
-    def __init__(self, env: gym.Env, stages: list[tuple[int, str]]) -> None:
+    def __init__(self, envs: list[gym.Env], stages: list[tuple[int, str]]) -> None:
         super().__init__(verbose=0)
-        self.game = env.unwrapped
+        self.games = [env.unwrapped for env in envs]
         self.stages = list(stages)
         self.current: str | None = None
 
@@ -126,7 +132,8 @@ class OpponentCurriculum(BaseCallback):
             if self.num_timesteps >= start:
                 wanted = name
         if wanted is not None and wanted != self.current:
-            self.game.opponent = make_opponent(wanted, 1, seed=0)
+            for game in self.games:
+                game.opponent = make_opponent(wanted, 1, seed=0)
             self.current = wanted
         return True
 
@@ -134,8 +141,9 @@ class OpponentCurriculum(BaseCallback):
 class EpisodeLog(BaseCallback):
     """Per-episode training log, checkpoints every ``checkpoint_every`` steps, progress.
 
-    Works on the single-env VecEnv SB3 wraps around the run's env: ``infos`` carry every
-    reward term, the hits and the outcome of each decision (``envs.info``).
+    Works on the run's VecEnv, one env or ``n_envs``: ``infos`` carry every reward term,
+    the hits and the outcome of each decision (``envs.info``), summed per env until that
+    env's round ends. ``checkpoint_every`` is a multiple of ``n_envs`` (the config checks).
     """
 
     def __init__(self, paths: RunPaths, checkpoint_every: int, total: int,
@@ -152,7 +160,7 @@ class EpisodeLog(BaseCallback):
         self.save_seconds = 0.0
         self.gradient_seconds = 0.0
         self._rollout_ended: float | None = None
-        self._sums = self._empty_sums()
+        self._sums: list[dict[str, float]] = []
 
     @staticmethod
     def _empty_sums() -> dict[str, float]:
@@ -170,19 +178,24 @@ class EpisodeLog(BaseCallback):
             self.gradient_seconds += time.perf_counter() - self._rollout_ended
             self._rollout_ended = None
 
+    def _on_training_start(self) -> None:
+        self._sums = [self._empty_sums() for _ in range(self.training_env.num_envs)]
+
     def _on_training_end(self) -> None:
         self._on_rollout_start()
 
     def _on_step(self) -> bool:
-        info = self.locals["infos"][0]
-        for term in REWARD_TERMS:
-            self._sums[term] += float(info[term])
-        hits = info["hits"]
-        self._sums["hits_red"] += float(hits[0])
-        self._sums["hits_blue"] += float(hits[1])
-        self._sums["length"] += 1
-        if bool(self.locals["dones"][0]):
-            self._end_episode(info)
+        for env, (info, done) in enumerate(zip(self.locals["infos"], self.locals["dones"],
+                                               strict=True)):
+            sums = self._sums[env]
+            for term in REWARD_TERMS:
+                sums[term] += float(info[term])
+            hits = info["hits"]
+            sums["hits_red"] += float(hits[0])
+            sums["hits_blue"] += float(hits[1])
+            sums["length"] += 1
+            if bool(done):
+                self._end_episode(env, info)
         if self.num_timesteps % self.checkpoint_every == 0:
             self.save_checkpoint()
         if self.progress is not None and (
@@ -191,8 +204,8 @@ class EpisodeLog(BaseCallback):
             self.progress(self.num_timesteps, self.total)
         return True
 
-    def _end_episode(self, info: dict[str, Any]) -> None:
-        sums = self._sums
+    def _end_episode(self, env: int, info: dict[str, Any]) -> None:
+        sums = self._sums[env]
         episode_return = sums["r_env"] + sums["r_shape"]
         row = {
             "episode": len(self.rows) + 1,
@@ -214,7 +227,7 @@ class EpisodeLog(BaseCallback):
             self.logger.record(f"episode/{key}", row[key])
         self.logger.record("episode/win", float(row["outcome"] == "win"))
         self.logger.dump(self.num_timesteps)
-        self._sums = self._empty_sums()
+        self._sums[env] = self._empty_sums()
 
     def save_checkpoint(self) -> None:
         start = time.perf_counter()
@@ -257,11 +270,10 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     pruner = None
     if config.keep_checkpoints == "best_and_last":
         pruner = on_checkpoint = EvaluateAndPrune(paths, on_checkpoint)
-    game_env = make_env(config)
-    if config.posture_curriculum:
-        game_env = PostureStages(game_env, config.posture_curriculum)
-    env = StepTimer(game_env)
-    scenario = env.unwrapped.scenario
+    timers = [StepTimer(_training_env(config)) for _ in range(config.envs)]
+    # What SB3 makes of one gym env (Monitor, then DummyVecEnv), for any number of envs.
+    env = DummyVecEnv([partial(Monitor, timer) for timer in timers])
+    scenario = timers[0].unwrapped.scenario
     model = algos.build(config.algo, env, minimax=config.minimax, seed=config.seed,
                         **config.build_arguments())
     model.set_logger(configure(str(paths.tb_dir), ["tensorboard"]))
@@ -270,7 +282,7 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     try:
         callbacks: list[BaseCallback] = [log]
         if config.opponent_curriculum:
-            callbacks.insert(0, OpponentCurriculum(env, config.opponent_curriculum))
+            callbacks.insert(0, OpponentCurriculum(timers, config.opponent_curriculum))
         model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks),
                     log_interval=None)
         if model.num_timesteps % config.checkpoint_every:
@@ -278,17 +290,19 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     finally:
         log.write_episodes()
         env.close()
+    env_seconds = sum(timer.seconds for timer in timers)
     evaluating = pruner.seconds if pruner is not None else 0.0
     wall = time.perf_counter() - start - evaluating
     done = {
         "wall_s": wall,
         "gradient_s": log.gradient_seconds,
-        "env_s": env.seconds,
+        "env_s": env_seconds,
         "checkpoint_s": log.save_seconds,
-        "other_s": wall - log.gradient_seconds - env.seconds - log.save_seconds,
+        "other_s": wall - log.gradient_seconds - env_seconds - log.save_seconds,
         "eval_s": evaluating,
         "timesteps": int(model.num_timesteps),
         "episodes": len(log.rows),
+        "n_envs": config.envs,
         "device": str(model.device),
         "torch_threads": th.get_num_threads(),
         "python": platform.python_version(),
@@ -296,6 +310,14 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     }
     write_json_atomic(paths.train_done, done)
     return done
+
+
+def _training_env(config: RunConfig) -> gym.Env:
+    """One of the run's training envs, with its posture curriculum if it has one."""
+    env = make_env(config)
+    if config.posture_curriculum:
+        env = PostureStages(env, config.posture_curriculum, config.envs)
+    return env
 
 
 def summarise_episodes(paths: RunPaths, last: int = 20) -> str:
