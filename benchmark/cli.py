@@ -21,6 +21,7 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("evaluate",): (f"{PACKAGE}.evaluate", "play each checkpoint of a run against the experts"),
     ("reproduce",): (f"{PACKAGE}.reproduce", "re-run the paper's experiments and write the report"),
     ("report",): (f"{PACKAGE}.report", "rebuild figures, tables and REPORT.md from stored runs"),
+    ("export",): (f"{PACKAGE}.export", "copy the small files of finished runs to commit them"),
     ("check",): (f"{PACKAGE}.check", "compare a fixed-seed run's metrics with the reference"),
     ("tune",): (f"{PACKAGE}.tune", "optuna study over an algorithm's search space"),
     ("perf", "env"): (f"{PACKAGE}.perf_env", "environment throughput against the reference"),

@@ -9,8 +9,10 @@ from benchmark.reporting.report import build_ablations, build_report
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--runs", type=Path, default=Path("runs"),
-                        help="runs root written by bench train / evaluate (default runs/)")
+    parser.add_argument("--runs", type=Path, nargs="+", default=[Path("runs")],
+                        help="runs roots written by bench train / evaluate or bench export, "
+                             "read together (default runs/); a run in several is read "
+                             "from the first where it is finished")
     parser.add_argument("--out", type=Path, default=Path("reports"),
                         help="folder for figures/, tables/ and REPORT.md (default reports/)")
     parser.add_argument("--only", choices=("ablations",), default=None,
@@ -22,7 +24,8 @@ def run(args: argparse.Namespace) -> int:
     if args.only == "ablations":
         path = build_ablations(args.runs, args.out)
         if path is None:
-            print(f"bench report: no runs of ablations.yaml's variants under {args.runs}")
+            print("bench report: no runs of ablations.yaml's variants under "
+                  f"{' '.join(map(str, args.runs))}")
             return 1
         print(f"wrote {path}")
         return 0

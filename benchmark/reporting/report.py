@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,11 +21,18 @@ import pandas as pd
 
 from benchmark.experiments.configs import ConfigError, list_experiments, load_experiment
 from benchmark.experiments.planning import unfinished_runs
+from benchmark.experiments.runs import RunPaths
 from benchmark.reporting import stats
 from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.reporting.kept_agents import keep_agents
-from benchmark.reporting.results import ALGOS, Results, display_name, load_results
+from benchmark.reporting.results import (
+    ALGOS,
+    Results,
+    display_name,
+    load_results,
+    runs_roots,
+)
 from benchmark.reporting.tables import (
     aggregate_table,
     convergence_table,
@@ -135,7 +142,7 @@ def _ordered(mapping: Mapping[str, Any]) -> list[str]:
     return sorted(mapping, key=lambda a: ALGOS.index(a) if a in ALGOS else len(ALGOS))
 
 
-def _manifest_lines(results: Results, runs_root: Path, out: Path) -> list[str]:
+def _manifest_lines(results: Results, roots: list[Path], out: Path) -> list[str]:
     manifest = results.manifest
     profile = manifest.get("profile")
     seeds = manifest.get("seeds")
@@ -154,7 +161,8 @@ def _manifest_lines(results: Results, runs_root: Path, out: Path) -> list[str]:
     train_wall = float(results.runs["train_wall_s"].sum()) if not results.runs.empty else 0.0
     lines = [
         "## How to regenerate", "",
-        "```", command, f"bench report --runs {runs_root} --out {out}", "```", "",
+        "```", command, f"bench report --runs {' '.join(map(str, roots))} --out {out}", "```",
+        "",
         "## Set-up", "",
         f"- profile: {profile or 'not recorded'}",
         f"- seeds: {seeds_text}",
@@ -167,19 +175,21 @@ def _manifest_lines(results: Results, runs_root: Path, out: Path) -> list[str]:
         if manifest.get(key):
             lines.append(f"- {key.replace('_utc', '')}: {manifest[key]} (UTC)")
     lines += ["", _runs_summary(results), ""]
-    lines += _missing_lines(results, runs_root)
+    lines += _missing_lines(results, roots)
     return lines
 
 
-def _missing_lines(results: Results, runs_root: Path) -> list[str]:
-    """The runs the manifest's experiments, profile and seeds plan that are not finished."""
+def _missing_lines(results: Results, roots: list[Path]) -> list[str]:
+    """The runs the manifest's experiments, profile and seeds plan that are not finished
+    under any of ``roots``."""
     manifest = results.manifest
     experiments = [e for e in manifest.get("experiments", []) if e in list_experiments()]
     if not experiments or not manifest.get("profile"):
         return []
     try:
-        missing = unfinished_runs(experiments, manifest["profile"], manifest.get("seeds"),
-                                  runs_root)
+        missing = [run for run in unfinished_runs(experiments, manifest["profile"],
+                                                  manifest.get("seeds"), roots[0])
+                   if not any(_finished_under(root, run.paths.root) for root in roots[1:])]
     except ConfigError as error:
         return [f"Which runs are missing could not be planned: {error}", ""]
     if not missing:
@@ -188,8 +198,18 @@ def _missing_lines(results: Results, runs_root: Path) -> list[str]:
     shown = ", ".join("/".join(run.paths.root.parts[-4:]) for run in missing[:20])
     more = f" and {len(missing) - 20} more" if len(missing) > 20 else ""
     return [f"Missing: {len(missing)} run(s) of {', '.join(experiments)} at profile "
-            f"{manifest['profile']} are not finished under `{runs_root}` ({shown}{more}); "
+            f"{manifest['profile']} are not finished under {_roots_text(roots)} ({shown}{more}); "
             "`bench reproduce` with the command above trains only those.", ""]
+
+
+def _finished_under(root: Path, run_dir: Path) -> bool:
+    """Whether the run of directory ``run_dir`` (any root) is finished under ``root``."""
+    paths = RunPaths(root.joinpath(*run_dir.parts[-4:]))
+    return paths.train_done.is_file() and paths.eval_done.is_file()
+
+
+def _roots_text(roots: list[Path]) -> str:
+    return ", ".join(f"`{root}`" for root in roots)
 
 
 def _duration(seconds: float) -> str:
@@ -268,14 +288,19 @@ def _figure_line(path: Path | None, out: Path, caption: str, missing: str) -> li
     return [f"![{caption}]({_link(path.resolve(), out)})", ""]
 
 
-def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = None) -> Path:
+def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, *,
+                 paper: Any | None = None) -> Path:
     """Write figures/, tables/ and REPORT.md under ``out``; returns REPORT.md's path.
 
-    ``paper`` replaces ``benchmark.experiments.configs.load_paper_results()`` when given.
+    ``runs_root``: one runs root or several (runs trained here and results committed from
+    elsewhere, :func:`.results.load_results`); Fig. 12's trajectories replay checkpoints,
+    which only the first root is searched for. ``paper`` replaces
+    ``benchmark.experiments.configs.load_paper_results()`` when given.
     """
-    runs_root, out = Path(runs_root), Path(out)
+    roots, out = runs_roots(runs_root), Path(out)
+    runs_root = roots[0]
     figures, tables = out / "figures", out / "tables"
-    results = load_results(runs_root)
+    results = load_results(roots)
     paper_note = None
     if paper is None:
         paper, paper_note = _load_paper()
@@ -291,8 +316,8 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
 
     lines = ["# Reproduction of Figs. 10–12: LSTM-DQN-HER in 3-D air combat", "",
              "Figures, tables and the comparison below are computed from the stored runs "
-             f"under `{runs_root}` by `bench report`; nothing here is retrained.", ""]
-    lines += _manifest_lines(results, runs_root, out)
+             f"under {_roots_text(roots)} by `bench report`; nothing here is retrained.", ""]
+    lines += _manifest_lines(results, roots, out)
 
     lines += ["## The paper's claims beside ours", "", AGREEMENT_RULE, "",
               "Win rates are the final win rate (mean over the last "
@@ -363,7 +388,8 @@ def build_report(runs_root: Path | str, out: Path | str, *, paper: Any | None = 
     return write_atomic(out / "REPORT.md", "\n".join(lines))
 
 
-def build_ablations(runs_root: Path | str, out: Path | str) -> Path | None:
+def build_ablations(runs_root: Path | str | Sequence[Path | str],
+                    out: Path | str) -> Path | None:
     """``ablations.md`` and the kept agents of the ablations' runs alone (REPORT.md is left
     as it is); None when no variant run is stored."""
     results = load_results(runs_root)

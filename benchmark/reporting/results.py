@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -162,11 +163,38 @@ def _evaluation_rows(identity: dict[str, Any], evaluation: dict[str, Any]) -> li
     return rows
 
 
-def load_results(runs_root: Path | str) -> Results:
-    """Read every run under ``runs_root`` (a missing root gives empty tables)."""
-    root = Path(runs_root)
+def _finished(path: Path) -> bool:
+    return (path / "train_done.json").is_file() and (path / "eval_done.json").is_file()
+
+
+def _merged_run_dirs(roots: Sequence[Path]) -> list[Path]:
+    """One directory per run over several roots: a run stored in more than one (results
+    exported from another machine, say) is read from the first root where it is finished,
+    else from the first that holds it."""
+    chosen: dict[tuple[str, ...], Path] = {}
+    for root in roots:
+        for path in _run_dirs(root) if root.is_dir() else []:
+            key = path.parts[-4:]
+            if key not in chosen or (not _finished(chosen[key]) and _finished(path)):
+                chosen[key] = path
+    return sorted(chosen.values(), key=lambda p: (*p.parts[-4:-1],
+                                                  int(_SEED_DIR.match(p.name)[1])))
+
+
+def runs_roots(value: Path | str | Sequence[Path | str]) -> list[Path]:
+    """``value`` as a list of runs roots (one path or several)."""
+    if isinstance(value, (str, Path)):
+        return [Path(value)]
+    return [Path(v) for v in value]
+
+
+def load_results(runs_root: Path | str | Sequence[Path | str]) -> Results:
+    """Read every run under one runs root or several (runs trained here beside results
+    committed from elsewhere, ``bench export``); a missing root gives empty tables. The
+    manifest is the first root's that has one."""
+    roots = runs_roots(runs_root)
     runs, episode_frames, evaluation_rows = [], [], []
-    for path in _run_dirs(root) if root.is_dir() else []:
+    for path in _merged_run_dirs(roots):
         paths = RunPaths(path)
         identity = _identity(path)
         done = read_json(paths.train_done) if paths.train_done.is_file() else None
@@ -197,7 +225,7 @@ def load_results(runs_root: Path | str) -> Results:
     episodes = (pd.concat(episode_frames, ignore_index=True) if episode_frames
                 else pd.DataFrame(columns=[*KEYS, *EPISODE_COLUMNS]))
     evaluations = pd.DataFrame(evaluation_rows, columns=list(EVALUATION_COLUMNS))
-    manifest_path = root / "manifest.json"
-    manifest = read_json(manifest_path) if manifest_path.is_file() else {}
+    manifests = [root / "manifest.json" for root in roots if (root / "manifest.json").is_file()]
+    manifest = read_json(manifests[0]) if manifests else {}
     return Results(runs=pd.DataFrame(runs, columns=list(RUN_COLUMNS)), episodes=episodes,
                    evaluations=evaluations, manifest=manifest)

@@ -1,0 +1,88 @@
+"""A finished run's results, small enough to commit (``bench export``).
+
+A run directory holds everything training wrote; what ``bench report`` reads is its
+config, episode log, ``train_done.json``, checkpoint metadata and evaluations, a few
+hundred kB at paper scale. ``export_run`` copies those (and, with ``models``, the best and
+the last checkpoint: the agents worth keeping) into the same layout under another root, so
+results from several machines and days can be committed side by side and read back with
+``bench report --runs runs RESULTS...``.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+
+from benchmark.experiments.evaluation import selection_key
+from benchmark.experiments.runs import RunPaths
+from envs.files import write_file_atomic
+
+RESULT_FILES: tuple[str, ...] = ("config.json", "episodes.csv", "train_done.json",
+                                 "eval_done.json")
+"""Files of the run directory itself that an export copies (``eval/`` and the checkpoints'
+``.json`` metadata come with them)."""
+
+
+def finished_runs(root: Path | str, groups: Sequence[str] | None = None) -> list[RunPaths]:
+    """Every trained and evaluated run under ``root``, in directory order; ``groups``
+    keeps only the runs of these experiment directories (``fig11``, ``ablations.paper``)."""
+    found = []
+    for path in sorted(Path(root).glob("*/*/*/seed_*")):
+        run = RunPaths(path)
+        if groups is not None and path.parts[-4] not in groups:
+            continue
+        if run.train_done.is_file() and run.eval_done.is_file():
+            found.append(run)
+    return found
+
+
+def kept_checkpoints(run: RunPaths) -> list[int]:
+    """The steps of the best (``selection_key``: most wins against the expert, as
+    retention picks it) and the last checkpoint of ``run`` whose model is on disk."""
+    on_disk = {step for step, _ in run.checkpoints()}
+    if not on_disk:
+        return []
+    keys = [key for e in run.evaluations()
+            if int(e["timesteps"]) in on_disk and (key := selection_key(e)) is not None]
+    last = max(on_disk)
+    return sorted({last, int(max(keys)[-1])}) if keys else [last]
+
+
+def _copy(source: Path, target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    write_file_atomic(target, lambda tmp: shutil.copyfile(source, tmp))
+
+
+def export_run(run: RunPaths, target: Path | str, models: bool = False) -> RunPaths:
+    """Copy ``run``'s results into ``target`` (a run directory); returns its paths.
+    Every file is written atomically, so an interrupted export leaves whole files."""
+    out = RunPaths(Path(target))
+    for name in RESULT_FILES:
+        source = run.root / name
+        if source.is_file():
+            _copy(source, out.root / name)
+    for source in sorted(run.eval_dir.glob("step_*.json")):
+        _copy(source, out.eval_dir / source.name)
+    for source in sorted(run.checkpoints_dir.glob("step_*.json")):
+        _copy(source, out.checkpoints_dir / source.name)
+    if models:
+        for step in kept_checkpoints(run):
+            _copy(run.checkpoint(step), out.checkpoint(step))
+    return out
+
+
+def export_runs(root: Path | str, out: Path | str, groups: Sequence[str] | None = None,
+                models: bool = False) -> list[RunPaths]:
+    """Export every finished run under ``root`` into ``out`` (same relative paths) and the
+    root's ``manifest.json``; returns the exported runs."""
+    root, out = Path(root), Path(out)
+    exported = [export_run(run, out / run.root.relative_to(root), models)
+                for run in finished_runs(root, groups)]
+    manifest = root / "manifest.json"
+    if exported and manifest.is_file():
+        _copy(manifest, out / "manifest.json")
+    return exported
+
+
+__all__ = ["RESULT_FILES", "export_run", "export_runs", "finished_runs", "kept_checkpoints"]
