@@ -337,10 +337,12 @@ def test_command_line(runs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     report_command.add_arguments(parser)
     args = parser.parse_args(["--runs", str(runs), "--out", str(tmp_path)])
     assert report_command.run(args) == 0
-    assert seen == [(runs, tmp_path)]
+    assert seen == [([runs], tmp_path)]
     assert "REPORT.md" in capsys.readouterr().out
     defaults = parser.parse_args([])
-    assert (defaults.runs, defaults.out) == (Path("runs"), Path("reports"))
+    assert (defaults.runs, defaults.out) == ([Path("runs")], Path("reports"))
+    several = parser.parse_args(["--runs", str(runs), str(tmp_path / "committed")])
+    assert several.runs == [runs, tmp_path / "committed"]
 
 
 def test_figures_are_deterministic(runs: Path, tmp_path: Path) -> None:
