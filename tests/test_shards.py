@@ -55,6 +55,15 @@ def test_the_report_names_the_missing_runs(tmp_path: Path) -> None:
     lines = _missing_lines(load_results(tmp_path), tmp_path)
     assert lines[0].startswith(f"Missing: {len(planned) - 1} run(s) of fig11 at profile quick")
     assert "fig11/dqn/fig9c/seed_0" in lines[0] or "fig11/dqn/fig9c/seed_1" in lines[0]
+    # a second root (results committed from another machine) holds another finished run
+    other = tmp_path / "committed"
+    elsewhere = other.joinpath(*planned[1].paths.root.parts[-4:])
+    elsewhere.mkdir(parents=True)
+    for name in ("train_done.json", "eval_done.json"):
+        write_json_atomic(elsewhere / name, {})
+    lines = _missing_lines(load_results([tmp_path, other]), [tmp_path, other])
+    assert lines[0].startswith(f"Missing: {len(planned) - 2} run(s) of fig11")
+    assert "/".join(planned[1].paths.root.parts[-4:]) not in lines[0]
 
 
 def test_bench_reproduce_refuses_a_bad_shard_before_training(tmp_path: Path,

@@ -179,9 +179,10 @@ def _manifest_lines(results: Results, roots: list[Path], out: Path) -> list[str]
     return lines
 
 
-def _missing_lines(results: Results, roots: list[Path]) -> list[str]:
+def _missing_lines(results: Results, roots: Path | Sequence[Path]) -> list[str]:
     """The runs the manifest's experiments, profile and seeds plan that are not finished
     under any of ``roots``."""
+    roots = runs_roots(roots)
     manifest = results.manifest
     experiments = [e for e in manifest.get("experiments", []) if e in list_experiments()]
     if not experiments or not manifest.get("profile"):
