@@ -184,15 +184,16 @@ variants:
       posture_curriculum: *postures
       exploration_fraction: 0.1
 
-  # ---- round 5, fixed before round 4 had finished: the same training 4x as long (the
+  # ---- round 5, fixed before round 4 had finished: the same training 3x as long (the
   # largest DQN budget this machine runs in an afternoon), epsilon decayed over the same
-  # first 15,000 decisions.
+  # first 15,000 decisions. First written at 200,000 decisions; cut to 150,000 for time
+  # after that launch was lost to a broken environment, before any of it had been seen.
   combined_postures_easy_first_long:
-    description: combined_postures_easy_first trained for 200,000 decisions (epsilon's decay over the same first 15,000)
+    description: combined_postures_easy_first trained for 150,000 decisions (epsilon's decay over the same first 15,000)
     algorithms: [dqn]
     set:
       <<: *combined
       opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
       posture_curriculum: *postures
-      timesteps: 200000
-      exploration_fraction: 0.075
+      timesteps: 150000
+      exploration_fraction: 0.1
