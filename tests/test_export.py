@@ -24,7 +24,8 @@ from benchmark.experiments.configs import (
     resolve_run,
 )
 from benchmark.experiments.evaluation import evaluate_run, selection_key
-from benchmark.experiments.export import export_runs, kept_checkpoints
+from benchmark.experiments.export import export_runs
+from benchmark.experiments.retention import kept_checkpoints
 from benchmark.experiments.runs import RunPaths, write_json_atomic
 from benchmark.experiments.training import train_run
 from benchmark.reporting.results import load_results

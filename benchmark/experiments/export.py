@@ -14,7 +14,7 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-from benchmark.experiments.evaluation import selection_key
+from benchmark.experiments.retention import kept_checkpoints
 from benchmark.experiments.runs import RunPaths
 from envs.files import write_file_atomic
 
@@ -32,21 +32,9 @@ def finished_runs(root: Path | str, groups: Sequence[str] | None = None) -> list
         run = RunPaths(path)
         if groups is not None and path.parts[-4] not in groups:
             continue
-        if run.train_done.is_file() and run.eval_done.is_file():
+        if run.finished:
             found.append(run)
     return found
-
-
-def kept_checkpoints(run: RunPaths) -> list[int]:
-    """The steps of the best (``selection_key``: most wins against the expert, as
-    retention picks it) and the last checkpoint of ``run`` whose model is on disk."""
-    on_disk = {step for step, _ in run.checkpoints()}
-    if not on_disk:
-        return []
-    keys = [key for e in run.evaluations()
-            if int(e["timesteps"]) in on_disk and (key := selection_key(e)) is not None]
-    last = max(on_disk)
-    return sorted({last, int(max(keys)[-1])}) if keys else [last]
 
 
 def _copy(source: Path, target: Path) -> None:
@@ -85,4 +73,4 @@ def export_runs(root: Path | str, out: Path | str, groups: Sequence[str] | None 
     return exported
 
 
-__all__ = ["RESULT_FILES", "export_run", "export_runs", "finished_runs", "kept_checkpoints"]
+__all__ = ["RESULT_FILES", "export_run", "export_runs", "finished_runs"]

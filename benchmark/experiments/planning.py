@@ -39,7 +39,7 @@ class PlannedRun:
 
     @property
     def finished(self) -> bool:
-        return self.paths.train_done.is_file() and self.paths.eval_done.is_file()
+        return self.paths.finished
 
 
 def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int] | None,

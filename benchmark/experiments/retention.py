@@ -21,11 +21,11 @@ from benchmark.experiments.evaluation import evaluate_checkpoint, selection_key
 from benchmark.experiments.runs import RunPaths, write_json_atomic
 
 
-def prune_checkpoints(run: RunPaths) -> list[int]:
-    """Delete every checkpoint of ``run`` but the last and the best evaluated one (their
-    ``.json`` and evaluations stay); returns the steps deleted."""
+def kept_checkpoints(run: RunPaths) -> list[int]:
+    """The steps of the last checkpoint of ``run`` whose model is on disk and of the best
+    evaluated one (``selection_key``), in order: what retention keeps and export copies."""
     stored = run.checkpoints()
-    if len(stored) <= 1:
+    if not stored:
         return []
     opponent = _selection_opponent(run)
     ranked = [(selection_key(record, opponent), int(record["timesteps"]))
@@ -35,6 +35,16 @@ def prune_checkpoints(run: RunPaths) -> list[int]:
     keep = {stored[-1][0]}
     if ranked:
         keep.add(max(ranked)[1])
+    return sorted(keep)
+
+
+def prune_checkpoints(run: RunPaths) -> list[int]:
+    """Delete every checkpoint of ``run`` but the last and the best evaluated one (their
+    ``.json`` and evaluations stay); returns the steps deleted."""
+    stored = run.checkpoints()
+    if len(stored) <= 1:
+        return []
+    keep = set(kept_checkpoints(run))
     deleted = []
     for step, path in stored:
         if step not in keep:

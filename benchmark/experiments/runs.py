@@ -117,6 +117,11 @@ class RunPaths:
     def eval_done(self) -> Path:
         return self.root / "eval_done.json"
 
+    @property
+    def finished(self) -> bool:
+        """Trained and evaluated: what a report reads and a plan skips."""
+        return self.train_done.is_file() and self.eval_done.is_file()
+
     def checkpoint(self, timesteps: int) -> Path:
         return self.checkpoints_dir / f"{step_name(timesteps)}.zip"
 

@@ -18,10 +18,9 @@ from pathlib import Path
 
 from benchmark.matches.agents import AGENT_FILE, Agent, load_agent
 from benchmark.matches.play import (
-    AGENT_PREFIX,
     POSTURES,
     MatchResult,
-    agent_game,
+    own_game,
     play_match,
     with_posture,
 )
@@ -49,12 +48,12 @@ def training_postures(agent: Agent) -> str:
     return words
 
 
-def play_agent(agent_dir: Path, posture: str, opponent: str, rounds: int,
+def play_agent(agent: Agent, posture: str, opponent: str, rounds: int,
                seed: int) -> MatchResult:
-    """``rounds`` rounds of the agent as red against ``opponent`` from ``posture``."""
-    scenario, aircraft = agent_game(f"{AGENT_PREFIX}{agent_dir}")
-    return play_match(with_posture(scenario, posture), load_agent(agent_dir).as_opponent(rounds),
-                      opponent, rounds, seed, aircraft=aircraft)
+    """``rounds`` rounds of ``agent`` as red against ``opponent`` from ``posture``."""
+    scenario, aircraft = own_game(agent)
+    return play_match(with_posture(scenario, posture), agent.as_opponent(rounds), opponent,
+                      rounds, seed, aircraft=aircraft)
 
 
 def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int = 0,
@@ -86,7 +85,7 @@ def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int =
         rows = []
         for posture in POSTURES:
             for opponent in AGENT_OPPONENTS:
-                r = play_agent(directory, posture, opponent, rounds, seed)
+                r = play_agent(agent, posture, opponent, rounds, seed)
                 if progress:
                     print(f"  {name} {posture} vs {opponent}: W {r.wins(RED)} ({r.wall_s:.1f} s)",
                           file=sys.stderr, flush=True)

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.matches.agents import load_agent
+from benchmark.matches.agents import Agent, load_agent
 from benchmark.reporting.report_file import markdown_table
 from envs.core import DogfightCore
 from envs.experts import ExpertTuning, Opponent, make_opponent
@@ -222,7 +222,12 @@ def is_agent(player: Any) -> bool:
 def agent_game(player: str) -> tuple[Scenario, Any]:
     """``(scenario, aircraft)`` the agent ``agent:PATH`` was trained in, from the scenario's
     own posture (a ``randomize`` section turned off, as its evaluation played)."""
-    game = load_agent(player.removeprefix(AGENT_PREFIX)).game
+    return own_game(load_agent(player.removeprefix(AGENT_PREFIX)))
+
+
+def own_game(agent: Agent) -> tuple[Scenario, Any]:
+    """:func:`agent_game` of an agent already loaded."""
+    game = agent.game
     scenario = game.scenario
     if scenario.randomize.enabled:
         scenario = apply_overrides(scenario, {"randomize.enabled": False})

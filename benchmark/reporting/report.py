@@ -190,7 +190,8 @@ def _missing_lines(results: Results, roots: Path | Sequence[Path]) -> list[str]:
     try:
         missing = [run for run in unfinished_runs(experiments, manifest["profile"],
                                                   manifest.get("seeds"), roots[0])
-                   if not any(_finished_under(root, run.paths.root) for root in roots[1:])]
+                   if not any(RunPaths(root.joinpath(*run.paths.root.parts[-4:])).finished
+                              for root in roots[1:])]
     except ConfigError as error:
         return [f"Which runs are missing could not be planned: {error}", ""]
     if not missing:
@@ -201,12 +202,6 @@ def _missing_lines(results: Results, roots: Path | Sequence[Path]) -> list[str]:
     return [f"Missing: {len(missing)} run(s) of {', '.join(experiments)} at profile "
             f"{manifest['profile']} are not finished under {_roots_text(roots)} ({shown}{more}); "
             "`bench reproduce` with the command above trains only those.", ""]
-
-
-def _finished_under(root: Path, run_dir: Path) -> bool:
-    """Whether the run of directory ``run_dir`` (any root) is finished under ``root``."""
-    paths = RunPaths(root.joinpath(*run_dir.parts[-4:]))
-    return paths.train_done.is_file() and paths.eval_done.is_file()
 
 
 def _roots_text(roots: list[Path]) -> str:

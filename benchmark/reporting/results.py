@@ -163,10 +163,6 @@ def _evaluation_rows(identity: dict[str, Any], evaluation: dict[str, Any]) -> li
     return rows
 
 
-def _finished(path: Path) -> bool:
-    return (path / "train_done.json").is_file() and (path / "eval_done.json").is_file()
-
-
 def _merged_run_dirs(roots: Sequence[Path]) -> list[Path]:
     """One directory per run over several roots: a run stored in more than one (results
     exported from another machine, say) is read from the first root where it is finished,
@@ -175,7 +171,8 @@ def _merged_run_dirs(roots: Sequence[Path]) -> list[Path]:
     for root in roots:
         for path in _run_dirs(root) if root.is_dir() else []:
             key = path.parts[-4:]
-            if key not in chosen or (not _finished(chosen[key]) and _finished(path)):
+            if key not in chosen or (not RunPaths(chosen[key]).finished
+                                     and RunPaths(path).finished):
                 chosen[key] = path
     return sorted(chosen.values(), key=lambda p: (*p.parts[-4:-1],
                                                   int(_SEED_DIR.match(p.name)[1])))
