@@ -197,3 +197,20 @@ variants:
       posture_curriculum: *postures
       timesteps: 150000
       exploration_fraction: 0.1
+
+  # ---- round 6, fixed before it ran, after round 5 (one seed of three learned the chase of
+  # `straight`): the same training collected from 8 rounds at once (issue 13's cheaper
+  # decisions). SB3 counts train_freq and target_update_interval in steps of the vector env,
+  # so one gradient step per 32 decisions instead of per 4: the replay ratio divided by 8, a
+  # hyperparameter measured here against round 5 at equal decisions (the first 150,000),
+  # then carried on to the paper's 300,000. Epsilon decays over the same first 15,000.
+  combined_postures_easy_first_n8:
+    description: combined_postures_easy_first_long from 8 rounds at once (a gradient step per 32 decisions), to 300,000 decisions
+    algorithms: [dqn]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
