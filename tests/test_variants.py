@@ -49,6 +49,19 @@ def test_filters_by_variant_and_algorithm(tmp_path: Path) -> None:
         plan_runs(["ablations"], "ablation", [0], tmp_path, variants=["nonesuch"])
 
 
+def test_a_variant_trains_its_own_algorithms_beyond_the_experiments(tmp_path: Path) -> None:
+    experiment = load_experiment("ablations")
+    extra = {name: [a for a in v.algorithms if a not in experiment.algorithms]
+             for name, v in experiment.variants.items() if v.algorithms}
+    variant, algos = next((name, a) for name, a in extra.items() if a)
+    planned = plan_runs(["ablations"], "ablation", [0], tmp_path, variants=[variant])
+    assert {r.config.algo for r in planned} == set(experiment.variants[variant].algorithms)
+    assert set(algos) <= set(experiment.trained_algorithms)
+    others = plan_runs(["ablations"], "ablation", [0], tmp_path, algorithms=algos)
+    assert {r.config.variant for r in others} == {name for name, a in extra.items()
+                                                  if set(a) & set(algos)}
+
+
 def test_the_paper_variant_plays_the_shipped_game() -> None:
     paper = ablation_run("paper")
     assert paper.scenario == "fig9c" and paper.group == "ablations.paper"

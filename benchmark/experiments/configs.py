@@ -108,6 +108,8 @@ class Variant(StrictModel):
     description: str = ""
     set: dict[str, Any] = Field(default_factory=dict)
     algorithms: list[str] | None = None
+    """The algorithms this variant trains (None: the experiment's); any known algorithm,
+    including ones the experiment's own list leaves out."""
 
     @field_validator("algorithms")
     @classmethod
@@ -160,12 +162,21 @@ class Experiment(StrictModel):
             raise ValueError(f"unknown variants {unknown}; allowed: {sorted(variants)}")
         return value
 
+    @property
+    def trained_algorithms(self) -> list[str]:
+        """Every algorithm some run trains: the experiment's and its variants' own, in the
+        paper's order."""
+        named = set(self.algorithms)
+        for variant in self.variants.values():
+            named.update(variant.algorithms or [])
+        return [algo for algo in ALGORITHM_ORDER if algo in named]
+
     def variants_of(self, algo: str) -> list[str | None]:
         """The variants that train ``algo`` (``[None]``: the experiment has none)."""
         if not self.variants:
             return [None]
         return [name for name, variant in self.variants.items()
-                if variant.algorithms is None or algo in variant.algorithms]
+                if algo in (self.algorithms if variant.algorithms is None else variant.algorithms)]
 
     @field_validator("algorithms")
     @classmethod

@@ -70,7 +70,7 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
         experiment = load_experiment(name)
         if isinstance(experiment, Experiment):
             pairs = [(experiment, a, s)
-                     for a in experiment.algorithms for s in experiment.scenarios]
+                     for a in experiment.trained_algorithms for s in experiment.scenarios]
         else:
             source = load_experiment(experiment.uses.experiment)
             assert isinstance(source, Experiment)
