@@ -32,16 +32,27 @@ GOAL_INPUT_KEYS: tuple[str, ...] = ("observation", "desired_goal")
 """Dict keys fed to the network for goal-conditioned observations (observation || goal)."""
 
 
+def _activation(activation_fn: type[nn.Module]) -> nn.Module:
+    """ReLU in place: it follows a Linear, whose backward needs its input, not its output, so
+    overwriting the output saves a (batch x time x width) tensor per layer and pass."""
+    return nn.ReLU(inplace=True) if activation_fn is nn.ReLU else activation_fn()
+
+
 def _mlp(input_dim: int, sizes: Sequence[int], activation_fn: type[nn.Module]) -> nn.Sequential:
     layers: list[nn.Module] = []
     for size in sizes:
-        layers += [nn.Linear(input_dim, size), activation_fn()]
+        layers += [nn.Linear(input_dim, size), _activation(activation_fn)]
         input_dim = size
     return nn.Sequential(*layers)
 
 
 class RecurrentQNetwork(nn.Module):
-    """FC layers, one LSTM layer, FC layers, a linear Q head; inputs are ``(batch, time, dim)``."""
+    """FC layers, one LSTM layer, FC layers, a linear Q head; inputs are ``(batch, time, dim)``.
+
+    Inside, the layers run time-major (``(time, batch, width)``), the LSTM kernel's own layout:
+    only the narrow input and the Q-values change layout, not the wide hidden activations
+    (a batch-first ``nn.LSTM`` copies its input and output, and their gradients, each pass).
+    """
 
     def __init__(
         self,
@@ -58,7 +69,7 @@ class RecurrentQNetwork(nn.Module):
         self.lstm_hidden_size = lstm_hidden_size
         self.fc_before = _mlp(input_dim, fc_before, activation_fn)
         lstm_input = fc_before[-1] if len(fc_before) else input_dim
-        self.lstm = nn.LSTM(lstm_input, lstm_hidden_size, batch_first=True)
+        self.lstm = nn.LSTM(lstm_input, lstm_hidden_size)
         self.fc_after = _mlp(lstm_hidden_size, fc_after, activation_fn)
         head_input = fc_after[-1] if len(fc_after) else lstm_hidden_size
         self.head = nn.Linear(head_input, n_outputs)
@@ -70,13 +81,27 @@ class RecurrentQNetwork(nn.Module):
     def forward(
         self, features: th.Tensor, state: LSTMState | None = None
     ) -> tuple[th.Tensor, LSTMState]:
-        """Unroll over the whole time axis in one fused LSTM call (zero state when None)."""
-        x = self.fc_before(features)
+        """Unroll over the whole time axis in one fused LSTM call (zero state when None).
+
+        Returns Q-values ``(batch, time, n_outputs)`` (a view of the time-major result).
+        """
+        x = self._lstm_input(features)
         if state is None:
             out, new_state = self.lstm(x)
         else:
             out, new_state = self.lstm(x, state)
-        return self.head(self.fc_after(out)), new_state
+        q = self.head(self.fc_after(out.reshape(-1, out.shape[-1])))
+        return q.view(*out.shape[:2], -1).transpose(0, 1), new_state
+
+    def _lstm_input(self, features: th.Tensor) -> th.Tensor:
+        """``fc_before`` of batch-first features, as the LSTM's time-major input.
+
+        The FC layers see 2-D ``(time * batch, width)`` tensors: an in-place ReLU on the
+        reshaped view of a 3-D Linear's output would make autograd copy the whole gradient.
+        """
+        batch, time = features.shape[:2]
+        x = self.fc_before(features.transpose(0, 1).reshape(time * batch, -1))
+        return x.view(time, batch, -1)
 
     def burn_in(self, features: th.Tensor, active: th.Tensor, state: LSTMState) -> LSTMState:
         """Advance ``state`` over a left-padded prefix; the state holds where ``active`` is False.
@@ -84,10 +109,10 @@ class RecurrentQNetwork(nn.Module):
         Used for R2D2 burn-in, whose length differs per sampled sequence; it runs step by step,
         so callers wrap it in ``torch.no_grad()``.
         """
-        x = self.fc_before(features)
+        x = self._lstm_input(features)
         h, c = state
-        for t in range(x.shape[1]):
-            _, (h_new, c_new) = self.lstm(x[:, t : t + 1], (h, c))
+        for t in range(x.shape[0]):
+            _, (h_new, c_new) = self.lstm(x[t : t + 1], (h, c))
             keep = active[:, t].view(1, -1, 1)
             h = th.where(keep, h_new, h)
             c = th.where(keep, c_new, c)
