@@ -10,8 +10,15 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
+
+# Before torch is imported (c10 reads it once): large tensors on transparent huge pages. On
+# this project's 2-core machine a fresh 50 MB activation otherwise costs its page faults at
+# every gradient step; with it an LSTM-DQN step (batch 512 x 100) took 16 % less
+# (reports/perf.md). Worker processes inherit it; THP_MEM_ALLOC_ENABLE=0 turns it off.
+os.environ.setdefault("THP_MEM_ALLOC_ENABLE", "1")
 
 PACKAGE = "benchmark.commands"
 # subcommand path -> (module, one-line help)

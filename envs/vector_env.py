@@ -5,7 +5,11 @@ stepped with the same actions, including across autoresets: each round keeps its
 generator, so the seed of its next round is drawn as the single env would draw it.
 Autoreset follows Gymnasium's ``NEXT_STEP`` mode: the step after a round ends returns that
 round's reset observation and info, reward 0, not terminated, not truncated, and ignores
-its action. Infos are dicts of arrays (leading axis = round) with Gymnasium's ``_key``
+its action. With ``autoreset_mode=AutoresetMode.DISABLED`` a round that ends stays ended
+(its physics no longer runs; each step repeats its final observation with reward 0, not
+terminated, not truncated) until ``reset()``, or ``reset(options={"reset_mask": mask})``
+for some rounds only: playing every round exactly once costs the rounds still flying, not
+the longest round times all of them. Infos are dicts of arrays (leading axis = round) with Gymnasium's ``_key``
 masks (all true: every round reports every key at every step).
 """
 
@@ -60,6 +64,7 @@ class DogfightVectorEnv(VectorEnv):
         backend: str = "numba",
         render_mode: str | None = None,
         aircraft: Any = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
     ) -> None:
         from envs.core import DogfightCore
         from envs.experts import make_opponent
@@ -69,6 +74,15 @@ class DogfightVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError(f"render_mode: no rendering is implemented (allowed: None), got "
                              f"{render_mode!r}")
+        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED)
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            mode = None
+        if mode not in modes:
+            raise ValueError(f"autoreset_mode: allowed {[m.value for m in modes]}, "
+                             f"got {autoreset_mode!r}")
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.scenario = resolve_scenario(scenario)
@@ -89,6 +103,9 @@ class DogfightVectorEnv(VectorEnv):
         seed: int | Sequence[int] | None = None,
         options: dict[str, Any] | None = None,
     ) -> tuple[Any, dict[str, Any]]:
+        mask = self._reset_mask(options)
+        if mask is not None:
+            return self._reset_some(mask, seed, options)
         super().reset(seed=seed if isinstance(seed, int | np.integer) else None)
         seeds = per_round_seeds(seed, self.num_envs)
         self._round_rngs = [seeding.np_random(s)[0] for s in seeds]
@@ -98,6 +115,32 @@ class DogfightVectorEnv(VectorEnv):
         ]
         self._start_rounds(self._all_rounds, round_seeds, options)
         self._prev_done[:] = False
+        info = batch_reset_info(self.core, RED)
+        return self._observe(info), _with_masks(info, self.num_envs)
+
+    def _reset_mask(self, options: dict[str, Any] | None) -> np.ndarray | None:
+        """``options["reset_mask"]`` as a bool array of one entry per round, or None."""
+        if not options or options.get("reset_mask") is None:
+            return None
+        mask = np.asarray(options["reset_mask"])
+        if mask.dtype != bool or mask.shape != (self.num_envs,):
+            raise ValueError(f"reset_mask: expected {self.num_envs} booleans (one per round), "
+                             f"got {mask.dtype} of shape {mask.shape}")
+        if not self._round_rngs:
+            raise RuntimeError("call reset() for every round before resetting some of them")
+        return mask
+
+    def _reset_some(
+        self, mask: np.ndarray, seed: int | Sequence[int] | None, options: dict[str, Any]
+    ) -> tuple[Any, dict[str, Any]]:
+        """Restart the masked rounds (seeded as ``reset`` would seed them, else from their
+        own generators, as an autoreset draws them); the other rounds are left as they are."""
+        seeds = per_round_seeds(seed, self.num_envs)
+        rows = np.flatnonzero(mask)
+        round_seeds = [seeds[i] if seeds[i] is not None else draw_round_seed(self._round_rngs[i])
+                       for i in rows]
+        self._start_rounds(mask, round_seeds, options)
+        self._prev_done[mask] = False
         info = batch_reset_info(self.core, RED)
         return self._observe(info), _with_masks(info, self.num_envs)
 
@@ -112,6 +155,8 @@ class DogfightVectorEnv(VectorEnv):
         truncated = np.array(result.truncated, dtype=bool)
         info = batch_step_info(self.core, result, blue_action, RED)
         restarted = self._prev_done
+        if self.metadata["autoreset_mode"] == AutoresetMode.DISABLED:
+            restarted = np.zeros(self.num_envs, dtype=bool)  # ended rounds stay ended
         if restarted.any():
             rows = np.flatnonzero(restarted)
             round_seeds = [draw_round_seed(self._round_rngs[i]) for i in rows]
@@ -120,7 +165,10 @@ class DogfightVectorEnv(VectorEnv):
             reward[restarted] = 0.0
             terminated[restarted] = False
             truncated[restarted] = False
-        self._prev_done = terminated | truncated
+        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
+            self._prev_done = terminated | truncated
+        else:
+            self._prev_done |= terminated | truncated
         observation = self._observe(info)
         reward = self._reward(reward, observation, info)
         reward[restarted] = 0.0  # a restarted round reports its reset, not a step

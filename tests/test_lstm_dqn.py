@@ -270,7 +270,10 @@ def test_recurrent_benchmark_rows() -> None:
     args = argparse.Namespace(lstm_batch=4, lstm_sequence=3, lstm_repeats=1, device="cpu")
     rows = perf_recurrent.measure(args)
     names = [row["name"] for row in rows]
-    assert names[0] == "lstm_dqn gradient steps"
+    assert names[:2] == ["lstm_dqn gradient steps",
+                         "lstm_dqn gradient steps against the LSTM floor"]
+    # the floor (bare forward + backward and the target's unroll) is dearer than the bare kernel
+    assert rows[1]["baseline"] < rows[0]["baseline"]
     assert all(row["value"] > 0 and row["ratio"] > 0 for row in rows)
     memory = [row for row in rows if row["unit"] == "MB"]
     assert len(memory) == 3 and all(row["value"] < 500 for row in memory)

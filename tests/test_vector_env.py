@@ -157,3 +157,53 @@ def test_gymnasium_vector_wrappers_see_next_step_autoresets() -> None:
         if "episode" in info:
             lengths += info["episode"]["l"][info["_episode"]].tolist()
     assert lengths == [6] * 12
+
+
+def test_disabled_autoreset_plays_each_round_once() -> None:
+    """Rounds of different lengths: each equals its single env up to its end, then stays
+    there (same observation, reward 0, no end flags, its clock stopped) while others fly."""
+    game = apply_overrides(tail_chase(), {"timing.max_time_s": 12.0})
+    n, seed = 3, 0
+    vector = DogfightVectorEnv(num_envs=n, scenario=game, opponent="straight",
+                               autoreset_mode=AutoresetMode.DISABLED)
+    assert vector.metadata["autoreset_mode"] == AutoresetMode.DISABLED
+    singles = [DogfightEnv(scenario=game, opponent="straight") for _ in range(n)]
+    red = np.array([[0, 1, 2]] * 14)  # trim kills within 5 s; the two turns time out at 12 s
+    v_obs, _ = vector.reset(seed=seed)
+    final: dict[int, tuple[np.ndarray, float]] = {}
+    for i, env in enumerate(singles):
+        env.reset(seed=seed + i)
+    for t, actions in enumerate(red):
+        v_obs, v_rew, v_term, v_trunc, v_info = vector.step(actions)
+        for i, env in enumerate(singles):
+            where = f"step {t} round {i}"
+            if i in final:
+                np.testing.assert_array_equal(v_obs[i], final[i][0], err_msg=where)
+                assert (v_rew[i], v_term[i], v_trunc[i]) == (0.0, False, False), where
+                assert v_info["time_s"][i] == final[i][1], where
+                continue
+            obs, reward, terminated, truncated, info = env.step(int(actions[i]))
+            assert_same(v_obs[i], obs, f"{where} obs")
+            assert (v_rew[i], v_term[i], v_trunc[i]) == (reward, terminated, truncated), where
+            if terminated or truncated:
+                final[i] = (obs, info["time_s"])
+    assert set(final) == set(range(n)), "every round should have ended once"
+    assert len({t for _, t in final.values()}) > 1, "rounds should end at different times"
+
+
+def test_reset_mask_restarts_only_the_masked_rounds() -> None:
+    vector = DogfightVectorEnv(num_envs=3, scenario=short_rounds(), opponent="expert",
+                               autoreset_mode="Disabled")
+    vector.reset(seed=0)
+    for _ in range(3):
+        before, *_ = vector.step(np.zeros(3, int))
+    mask = np.array([False, True, False])
+    observation, info = vector.reset(seed=[0, 42, 0], options={"reset_mask": mask})
+    np.testing.assert_array_equal(observation[~mask], before[~mask])
+    single, _ = DogfightEnv(scenario=short_rounds(), opponent="expert").reset(seed=42)
+    np.testing.assert_array_equal(observation[1], single)
+    assert info["time_s"][1] == 0.0 and (info["time_s"][~mask] > 0).all()
+    with pytest.raises(ValueError, match="reset_mask: expected 3 booleans"):
+        vector.reset(options={"reset_mask": [1, 0, 1]})
+    with pytest.raises(ValueError, match="autoreset_mode: allowed"):
+        DogfightVectorEnv(num_envs=2, autoreset_mode=AutoresetMode.SAME_STEP)

@@ -4,8 +4,9 @@ Every checkpoint plays ``rounds`` rounds (epsilon = 0, docs/reading.md §9) agai
 opponent. All rounds against one opponent are stepped together in the native vector env, round ``i``
 seeded ``seed + i``: the seed a single ``TZSG3D-v0`` env gets from ``reset(seed=seed + i)``,
 so every checkpoint of every run meets the same rounds (common random numbers) and any
-round can be replayed alone. Each round counts once, at its first end; what the vector env
-plays after its autoreset is ignored, and stepping stops when every round has ended.
+round can be replayed alone. Each round is played once: the vector env's autoreset is
+disabled, so a round that has ended costs no more physics while the others fly on, and
+stepping stops when every round has ended.
 
     bench evaluate runs/fig11/dqn/fig9c/seed_0                # every checkpoint, resumable
     bench evaluate runs/.../checkpoints/step_0005000.zip --opponents all --rounds 20
@@ -115,7 +116,7 @@ def play_rounds(
     if int(rounds) < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
     n = int(rounds)
-    env = make_vector_env(config, n, opponent, fixed_posture=True)
+    env = make_vector_env(config, n, opponent, fixed_posture=True, autoreset=False)
     try:
         observation, _ = env.reset(seed=int(seed))
         recurrent = is_recurrent(model)

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+from gymnasium.vector import AutoresetMode
 
 import algos
 import envs  # noqa: F401  (registers the ids)
@@ -197,13 +198,15 @@ def make_env(config: RunConfig, opponent: str | None = None, **kwargs: Any) -> A
 
 
 def make_vector_env(config: RunConfig, num_envs: int, opponent: str | None = None,
-                    fixed_posture: bool = False) -> Any:
+                    fixed_posture: bool = False, autoreset: bool = True) -> Any:
     """``num_envs`` rounds of the run's env stepped together (the native vector env);
-    ``fixed_posture`` as :func:`game_arguments`."""
+    ``fixed_posture`` as :func:`game_arguments`; ``autoreset=False``: each round is played
+    once (Gymnasium's ``DISABLED`` autoreset mode)."""
 
     cls = DogfightGoalVectorEnv if config.env_id == "TZSG3D-Goal-v0" else DogfightVectorEnv
+    mode = AutoresetMode.NEXT_STEP if autoreset else AutoresetMode.DISABLED
     return cls(num_envs=num_envs, **game_arguments(config, fixed_posture),
-               opponent=opponent or config.opponent)
+               opponent=opponent or config.opponent, autoreset_mode=mode)
 
 
 def is_recurrent(model: Any) -> bool:

@@ -3,9 +3,11 @@
 One LSTM-DQN gradient step (sample a batch of sequences, unroll online and target networks,
 backward, Adam) at the paper's sizes (batch 512 x sequence 100, 14-dim observations, the
 default FC -> LSTM -> FC network) is timed against a bare ``torch.nn.LSTM`` forward + backward
-of the same shapes in the same process, the floor any recurrent learner pays. Goal: at most
-1.5x the bare cost. The replay buffer's memory at 1,000,000 transitions is computed from its
-allocated arrays. Goal: well under 2 GB.
+of the same shapes in the same process. Goal: at most 1.2x the bare cost. A second row sets
+the step beside the LSTM work no step avoids: that forward + backward plus the target
+network's unroll without gradient (about a third of it), so a ratio above 1.2x against the
+bare kernel alone can be the floor itself, not overhead. The replay buffer's memory at
+1,000,000 transitions is computed from its allocated arrays. Goal: well under 2 GB.
 
 ``benchmark.perf.algos`` includes these rows; ``python -m benchmark.perf.recurrent`` prints
 them alone.
@@ -96,19 +98,26 @@ def _filled_model(batch: int, sequence: int, device: th.device, minimax: bool) -
     return model
 
 
-def _bare_lstm_step(
+def _bare_lstm_times(
     batch: int, sequence: int, model: LSTMDQN, repeats: int, device: th.device
-) -> float:
+) -> tuple[float, float]:
+    """Seconds of a bare ``nn.LSTM`` forward + backward, and of a forward without gradient
+    over one more step (what a target network's unroll costs), in the kernel's own
+    time-major layout."""
     lstm = model.q_net.lstm
-    bare = th.nn.LSTM(lstm.input_size, lstm.hidden_size, batch_first=True).to(device)
-    x = th.randn(batch, sequence, lstm.input_size, device=device)
+    bare = th.nn.LSTM(lstm.input_size, lstm.hidden_size).to(device)
+    x = th.randn(sequence + 1, batch, lstm.input_size, device=device)
 
     def step() -> None:
         bare.zero_grad()
-        out, _ = bare(x)
+        out, _ = bare(x[:sequence])
         out.sum().backward()
 
-    return _best_time(step, repeats, device)
+    def target_unroll() -> None:
+        with th.no_grad():
+            bare(x)
+
+    return _best_time(step, repeats, device), _best_time(target_unroll, repeats, device)
 
 
 def _train_step_row(
@@ -118,7 +127,8 @@ def _train_step_row(
     model._setup_learn(total_timesteps=1)  # a logger for train()
     step_time = _best_time(lambda: model.train(1, batch), repeats, device)
     sample_time = _best_time(lambda: model.replay_buffer.sample(batch), repeats, device)
-    bare_time = _bare_lstm_step(batch, sequence, model, repeats, device)
+    bare_time, target_time = _bare_lstm_times(batch, sequence, model, repeats, device)
+    floor_time = bare_time + target_time
     name = "lstm_dqn minimax 7x7" if minimax else "lstm_dqn"
     shape = f"batch {batch} x seq {sequence}, obs {OBS_DIM}, hidden {model.lstm_hidden_size}"
     return [
@@ -128,9 +138,20 @@ def _train_step_row(
             "unit": "steps/s",
             "baseline": 1.0 / bare_time,
             "ratio": bare_time / step_time,
-            "goal": ">= 0.67 (a step costs <= 1.5x bare nn.LSTM fwd+bwd)",
-            "note": f"{shape}; baseline = bare nn.LSTM fwd+bwd, same shapes; "
+            "goal": ">= 0.83 (a step costs <= 1.2x bare nn.LSTM fwd+bwd)",
+            "note": f"{shape}; baseline = bare nn.LSTM fwd+bwd, same shapes, time-major; "
             f"step = {step_time / bare_time:.2f}x bare; {device.type}",
+        },
+        {
+            "name": f"{name} gradient steps against the LSTM floor",
+            "value": 1.0 / step_time,
+            "unit": "steps/s",
+            "baseline": 1.0 / floor_time,
+            "ratio": floor_time / step_time,
+            "goal": "the FC layers, loss and Adam on top of the LSTM work no step avoids",
+            "note": f"baseline = bare fwd+bwd + bare forward without gradient over "
+            f"seq {sequence + 1} (the target network's unroll: {target_time / bare_time:.2f}x "
+            f"bare); step = {step_time / floor_time:.2f}x floor",
         },
         {
             "name": f"{name} sequence sampling",
