@@ -9,8 +9,8 @@ its action. With ``autoreset_mode=AutoresetMode.DISABLED`` a round that ends sta
 (its physics no longer runs; each step repeats its final observation with reward 0, not
 terminated, not truncated) until ``reset()``, or ``reset(options={"reset_mask": mask})``
 for some rounds only: playing every round exactly once costs the rounds still flying, not
-the longest round times all of them. Infos are dicts of arrays (leading axis = round) with Gymnasium's ``_key``
-masks (all true: every round reports every key at every step).
+the longest round times all of them. Infos are dicts of arrays (leading axis = round) with
+Gymnasium's ``_key`` masks (all true: every round reports every key at every step).
 """
 
 from __future__ import annotations
