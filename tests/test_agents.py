@@ -430,3 +430,36 @@ def test_agents_report_plays_every_agent_from_every_posture(
     assert main(["play", "--agents-report", str(report), "--agents", str(tmp_path / "none"),
                  "--rounds", "1"]) == 2
     assert "no kept agent" in capsys.readouterr().err
+
+
+def test_runs_report_scores_the_final_checkpoints_from_every_posture(
+        runs: dict[str, RunPaths], kept: dict[str, Path], tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """`bench play --runs-report`: a finished run's final checkpoint (here its last of two)
+    scores what `bench play --posture` gives the same checkpoint kept as an agent."""
+    from benchmark.matches.play import POSTURES
+    from benchmark.matches.run_postures import RUN_OPPONENTS, final_checkpoints
+
+    run = runs["dqn"]
+    assert final_checkpoints(run) == [STEPS]
+    root, group = run.root.parents[3], run.root.parts[-4]
+    report = tmp_path / "runs.md"
+    assert main(["play", "--runs-report", str(report), "--runs", str(root),
+                 "--groups", group, "--rounds", "3"]) == 0
+    capsys.readouterr()
+    text = report.read_text()
+    assert f"## {group} / dqn" in text and "lstm_dqn_her" not in text.split("## ")[-1]
+    rows = {line.split(" | ")[0].strip("| "): line.split(" | ")
+            for line in text.splitlines() if line.startswith("| fig9")}
+    assert sorted(rows) == sorted(POSTURES)
+    for posture, opponent in (("fig9a", "straight"), ("fig9c", "expert")):
+        assert main(["play", "--red", f"agent:{kept['dqn']}", "--blue", opponent,
+                     "--posture", posture, "--rounds", "3", "--json", "-"]) == 0
+        summary = json.loads(capsys.readouterr().out)
+        cell = rows[posture][1 + RUN_OPPONENTS.index(opponent)]
+        assert cell == f"{100 * summary['red_wins'] / 3:.0f}"
+    assert main(["play", "--runs-report", str(report), "--runs", str(root)]) == 2
+    assert "needs --groups" in capsys.readouterr().err
+    assert main(["play", "--runs-report", str(report), "--runs", str(root),
+                 "--groups", "nonesuch"]) == 2
+    assert "no finished run of nonesuch" in capsys.readouterr().err

@@ -28,6 +28,7 @@ from benchmark.matches.play import (
     resolve_scenario,
     with_posture,
 )
+from benchmark.matches.run_postures import build_runs_postures_report
 from envs.experts import EXPERT_NAMES
 from envs.files import write_atomic
 from envs.layout import BLUE, RED
@@ -104,6 +105,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"{', '.join(AGENT_OPPONENTS)} and write the table (Markdown) here")
     parser.add_argument("--agents", default="reports/agents", metavar="DIR",
                         help="kept agents for --agents-report (default reports/agents)")
+    parser.add_argument("--runs-report", default=None, metavar="PATH",
+                        help="play the final checkpoints of every finished run of --groups "
+                             "from each posture against straight, random and expert, and "
+                             "write the table (Markdown, 95 %% intervals over seeds) here")
+    parser.add_argument("--runs", default="runs", metavar="DIR",
+                        help="runs root for --runs-report (default runs)")
+    parser.add_argument("--groups", nargs="+", default=None, metavar="GROUP",
+                        help="run groups for --runs-report: directories under --runs "
+                             "(fig11, ablations.combined, ...)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -126,6 +136,22 @@ def run(args: argparse.Namespace) -> int:
             return 2
         write_atomic(args.agents_report, text)
         print(f"wrote {args.agents_report}")
+        return 0
+    if args.runs_report:
+        if not args.groups:
+            print("bench play: --runs-report needs --groups (directories under --runs)",
+                  file=sys.stderr)
+            return 2
+        command = (f"bench play --runs-report {args.runs_report} --runs {args.runs} --groups "
+                   f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}")
+        try:
+            text = build_runs_postures_report(args.runs, args.groups, command, args.rounds,
+                                              args.seed)
+        except (FileNotFoundError, ValueError) as error:
+            print(f"bench play: --runs-report: {error}", file=sys.stderr)
+            return 2
+        write_atomic(args.runs_report, text)
+        print(f"wrote {args.runs_report}")
         return 0
     if args.acmi and not 0 <= args.acmi_round < args.rounds:
         print(f"bench play: --acmi-round must be in 0..{args.rounds - 1}, got "

@@ -109,7 +109,7 @@ def _per_seed(scores: pd.DataFrame, opponent: str | None, metric: str) -> pd.Ser
     return chosen.groupby("seed")[metric].mean()
 
 
-def _percent(mean: float, low: float, high: float) -> str:
+def percent_interval(mean: float, low: float, high: float) -> str:
     if math.isnan(mean):
         return "–"
     if low == high:
@@ -133,11 +133,11 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.
         row: dict[str, object] = {"variant": variant, "seeds": runs["seed"].nunique(),
                                   "decisions": int(runs["timesteps"].max())}
         for opponent in HEADLINE_OPPONENTS:
-            row[f"win % vs {opponent}"] = _percent(*t_interval(
+            row[f"win % vs {opponent}"] = percent_interval(*t_interval(
                 _per_seed(runs, opponent, "win").to_list()))
         for metric, label in (("win", "win % all"), ("kill", "kill % all"),
                               ("loss", "loss % all"), ("crash", "crash % all")):
-            row[label] = _percent(*t_interval(_per_seed(runs, None, metric).to_list()))
+            row[label] = percent_interval(*t_interval(_per_seed(runs, None, metric).to_list()))
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
             row[label] = _rate(*t_interval(_per_seed(runs, None, metric).to_list()))
