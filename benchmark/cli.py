@@ -33,6 +33,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("tune",): (f"{PACKAGE}.tune", "optuna study over an algorithm's search space"),
     ("perf", "env"): (f"{PACKAGE}.perf_env", "environment throughput against the reference"),
     ("perf", "algos"): (f"{PACKAGE}.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
+    ("perf", "train"): (f"{PACKAGE}.perf_train",
+                        "training and evaluation cost, one env against several"),
     ("perf", "reproduce"): (f"{PACKAGE}.perf_reproduce",
                             "where a bench reproduce profile's wall time goes"),
 }

@@ -105,18 +105,20 @@ def resolve_opponents(names: Sequence[str] | str | None) -> list[str]:
 
 def play_rounds(
     model: Any, config: RunConfig, opponent: str, rounds: int = DEFAULT_ROUNDS,
-    seed: int = DEFAULT_SEED,
+    seed: int = DEFAULT_SEED, autoreset: bool = False,
 ) -> RoundResults:
     """``rounds`` deterministic rounds of ``model`` against ``opponent``, stepped together.
 
     Recurrent models carry their hidden state across decisions, starting from zero
     (``episode_start`` True at the first step only: each round is played once). Rounds
     start from the scenario's own posture, even for a run trained from randomized ones.
+    ``autoreset=True`` lets ended rounds restart and fly on unused, as evaluation did
+    before: the same results at more cost (``bench perf train`` times both).
     """
     if int(rounds) < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
     n = int(rounds)
-    env = make_vector_env(config, n, opponent, fixed_posture=True, autoreset=False)
+    env = make_vector_env(config, n, opponent, fixed_posture=True, autoreset=autoreset)
     try:
         observation, _ = env.reset(seed=int(seed))
         recurrent = is_recurrent(model)

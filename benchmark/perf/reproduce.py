@@ -16,7 +16,7 @@ from typing import Any
 
 import pandas as pd
 
-from benchmark.experiments.configs import load_experiment, load_profile
+from benchmark.experiments.configs import Experiment, Profile, load_experiment, load_profile
 from benchmark.experiments.runs import read_json
 from benchmark.reporting.report_file import markdown_table, update_section
 from benchmark.reporting.results import TIMING_KEYS, load_results
@@ -72,6 +72,22 @@ def project_paper(costs: pd.DataFrame, paper_timesteps: int, paper_runs_per_algo
     return table
 
 
+def paper_runs_per_algorithm(paper: Profile) -> tuple[dict[str, int], int, int]:
+    """The ``paper`` profile's runs of Figs. 10 and 11 per algorithm, its decisions per run
+    and the checkpoint interval."""
+    runs_per_algo: dict[str, int] = {}
+    checkpoint_every, paper_steps = 1000, 0
+    for name in ("fig10", "fig11"):
+        experiment = load_experiment(name)
+        assert isinstance(experiment, Experiment)
+        checkpoint_every = experiment.checkpoint_every
+        paper_steps = paper.timesteps or experiment.timesteps
+        for algo in experiment.algorithms:
+            runs_per_algo[algo] = (runs_per_algo.get(algo, 0)
+                                   + len(experiment.scenarios) * len(paper.seeds))
+    return runs_per_algo, paper_steps, checkpoint_every
+
+
 def _markdown(frame: pd.DataFrame, floats: str = "{:.3g}") -> str:
     rows = ([floats.format(v) if isinstance(v, float) else v for v in row]
             for row in frame.itertuples(index=False))
@@ -120,15 +136,7 @@ def perf_text(runs_root: Path | str) -> str | None:
                                   "gradient_share", "eval_s_per_checkpoint"]]), ""]
     if profile != "paper":
         paper = load_profile("paper")
-        runs_per_algo: dict[str, int] = {}
-        checkpoint_every, paper_steps = 1000, 0
-        for name in ("fig10", "fig11"):
-            experiment = load_experiment(name)
-            checkpoint_every = experiment.checkpoint_every
-            paper_steps = paper.timesteps or experiment.timesteps
-            for algo in experiment.algorithms:
-                runs_per_algo[algo] = (runs_per_algo.get(algo, 0)
-                                       + len(experiment.scenarios) * len(paper.seeds))
+        runs_per_algo, paper_steps, checkpoint_every = paper_runs_per_algorithm(paper)
         projection = project_paper(costs, paper_steps, runs_per_algo, checkpoint_every, jobs)
         lines += [
             f"Projected `paper` profile on this CPU ({paper_steps:,} decisions per run, "
