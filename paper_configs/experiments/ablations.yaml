@@ -204,11 +204,13 @@ variants:
   # so one gradient step per 32 decisions instead of per 4: the replay ratio divided by 8, a
   # hyperparameter measured here against round 5 at equal decisions (the first 150,000),
   # then carried on to the paper's 300,000. Epsilon decays over the same first 15,000.
-  # Double and Dueling DQN were added after the DQN runs had finished (every algorithm of
-  # the done-when; the reading is unchanged).
+  # Double and Dueling DQN, then the two recurrent algorithms, were added after the DQN
+  # runs had finished (every algorithm of the done-when; the reading is unchanged). For the
+  # recurrent ones the same rule gives a gradient step per 1,600 decisions instead of 200,
+  # measured against their round-4 runs (one env, combined_postures_easy_first, 50,000).
   combined_postures_easy_first_n8:
-    description: combined_postures_easy_first_long from 8 rounds at once (a gradient step per 32 decisions), to 300,000 decisions
-    algorithms: [dqn, ddqn, dueling_dqn]
+    description: combined_postures_easy_first_long from 8 rounds at once (a gradient step per 32 decisions; recurrent per 1,600), to 300,000 decisions
+    algorithms: [dqn, ddqn, dueling_dqn, lstm_dqn, lstm_dqn_her]
     set:
       <<: *combined
       opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
