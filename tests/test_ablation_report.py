@@ -85,3 +85,20 @@ def test_a_variant_whose_reference_did_not_run_gets_no_difference(tmp_path: Path
     row = next(line for line in (out / "ablations.md").read_text().splitlines()
                if line.startswith("| combined_without_egocentric"))
     assert "| combined | – (not run) |" in row and "moves" not in row
+
+
+def test_a_longer_variant_is_compared_at_its_references_budget(tmp_path: Path) -> None:
+    """combined_postures_easy_first_n8 names its references: the first with runs is used,
+    and its own runs are scored on their checkpoints up to the reference's budget."""
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    for seed, late in enumerate((80, 90, 100)):
+        _run(runs, "combined_postures_easy_first", seed, [10, 20, 20, 30, 30])  # 5,000
+        _run(runs, "combined_postures_easy_first_n8", seed, [10, 20, 20, 30, 30] + [late] * 5)
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    row = next(line for line in (out / "ablations.md").read_text().splitlines()
+               if line.startswith("| combined_postures_easy_first_n8"))
+    # at 10,000 it wins 90 % against the expert, but at equal decisions the same as its
+    # reference: the Δ is 0, not the late gain
+    assert "| 90 [" in row
+    assert "combined_postures_easy_first (both at 5,000)" in row and "| +0 [" in row
+    assert "moves" not in row

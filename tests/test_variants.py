@@ -187,3 +187,15 @@ def test_posture_stages_count_the_runs_decisions_with_several_envs() -> None:
     assert env.scenario_at(env.decisions).blue.heading_deg == 0.0  # 2 decisions: stage 1
     env.step(0)
     assert env.scenario_at(env.decisions).blue.heading_deg == 180.0  # 4: the scenario
+
+
+def test_compared_with_names_variants() -> None:
+    import yaml
+
+    from benchmark.experiments.configs import Experiment
+    from envs.config_files import SHIPPED_CONFIG_DIR
+
+    data = yaml.safe_load((SHIPPED_CONFIG_DIR / "experiments" / "ablations.yaml").read_text())
+    data["variants"]["egocentric"]["compared_with"] = ["nonesuch"]
+    with pytest.raises(ValueError, match=r"egocentric.compared_with: unknown variants"):
+        Experiment.model_validate(data)

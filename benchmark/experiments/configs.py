@@ -110,6 +110,9 @@ class Variant(StrictModel):
     algorithms: list[str] | None = None
     """The algorithms this variant trains (None: the experiment's); any known algorithm,
     including ones the experiment's own list leaves out."""
+    compared_with: list[str] | None = None
+    """The variants the ablation report compares it with, the first with runs of the
+    algorithm (None: the variant its name extends)."""
 
     @field_validator("algorithms")
     @classmethod
@@ -150,6 +153,16 @@ class Experiment(StrictModel):
         for name in value:
             if not name or not all(c.isalnum() or c in "_-" for c in name):
                 raise ValueError(f"variant name {name!r}: use letters, digits, '_' and '-'")
+        return value
+
+    @field_validator("variants")
+    @classmethod
+    def _references_are_variants(cls, value: dict[str, Variant]) -> dict[str, Variant]:
+        for name, variant in value.items():
+            unknown = sorted(set(variant.compared_with or []) - set(value))
+            if unknown:
+                raise ValueError(f"{name}.compared_with: unknown variants {unknown}; "
+                                 f"allowed: {sorted(value)}")
         return value
 
     @field_validator("keep_agents")

@@ -10,15 +10,18 @@ columns first average a run over every evaluation opponent.
 
 A variant named ``X_without_Y`` or ``X_Y`` (its name starts with another variant's name
 and an underscore) is compared with that variant; any other with the experiment's first
-variant (the paper-literal reading). The change is a difference of seed means with a
-Welch 95 % interval (only with 2 seeds or more on each side); "moves" marks an interval
-that excludes zero.
+variant (the paper-literal reading); a variant's ``compared_with`` list overrides this
+(the first of them with runs of the algorithm). The change is a difference of seed means
+with a Welch 95 % interval (only with 2 seeds or more on each side); "moves" marks an
+interval that excludes zero. A variant that trains longer than its reference is scored
+for the change at the reference's budget (its checkpoints up to that many decisions), so
+that both sides are compared at equal decisions.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -35,12 +38,16 @@ METRICS: tuple[str, ...] = ("win", "loss", "kill", "crash", "hits_scored", "hits
 HEADLINE_OPPONENTS: tuple[str, ...] = ("expert", "expert_1", "straight", "random")
 
 
-def run_scores(results: Results, experiment: str) -> pd.DataFrame:
+def run_scores(results: Results, experiment: str,
+               max_timesteps: int | None = None) -> pd.DataFrame:
     """One row per (variant, algo, seed, opponent) of ``experiment``'s variant runs: the
-    ``METRICS`` over the run's final window of checkpoints."""
+    ``METRICS`` over the run's final window of checkpoints (of those up to
+    ``max_timesteps`` decisions, when given)."""
     frame = results.evaluations
     prefix = f"{experiment}."
     frame = frame[frame["experiment"].str.startswith(prefix)]
+    if max_timesteps is not None:
+        frame = frame[frame["timesteps"] <= max_timesteps]
     rows = []
     for (label, algo, seed, opponent), group in frame.groupby(
             ["experiment", "algo", "seed", "opponent"], sort=False):
@@ -123,8 +130,23 @@ def _rate(mean: float, low: float, high: float) -> str:
     return f"{mean:.2f}" if low == high else f"{mean:.2f} [{max(low, 0.0):.2f}, {high:.2f}]"
 
 
-def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.DataFrame:
-    """One row per variant of ``algo`` (in the experiment's order)."""
+def chosen_reference(variant: str, names: Sequence[str], present: Sequence[str],
+                     compared_with: Sequence[str] | None = None) -> str | None:
+    """What ``variant`` is compared with: the first of ``compared_with`` that has runs
+    (``present``), else its first entry; by default :func:`reference_of`."""
+    if not compared_with:
+        return reference_of(variant, names)
+    return next((name for name in compared_with if name in present), compared_with[0])
+
+
+def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
+                   compared_with: dict[str, list[str]] | None = None,
+                   scores_until: Callable[[int], pd.DataFrame] | None = None) -> pd.DataFrame:
+    """One row per variant of ``algo`` (in the experiment's order).
+
+    ``compared_with`` maps a variant to its own references; ``scores_until(decisions)``
+    scores every run on its checkpoints up to that budget (for a variant that trained
+    longer than its reference)."""
     rows = []
     mine = scores[scores["algo"] == algo]
     present = [n for n in names if n in set(mine["variant"])]
@@ -141,7 +163,8 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
             row[label] = _rate(*t_interval(_per_seed(runs, None, metric).to_list()))
-        reference = reference_of(variant, names)  # what it modifies, run or not
+        reference = chosen_reference(variant, names, present,
+                                     (compared_with or {}).get(variant))
         seeds = min(runs["seed"].nunique(),
                     mine[mine["variant"] == (reference or variant)]["seed"].nunique())
         if reference is None:
@@ -154,11 +177,16 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str]) -> pd.
             row["vs"] = reference
             row["Δ win % all"] = "– (needs 2+ seeds each)"
         else:
+            theirs = mine[mine["variant"] == reference]
+            budget = int(theirs["timesteps"].max())
+            ours, row["vs"] = runs, reference
+            if row["decisions"] > budget and scores_until is not None:
+                ours = scores_until(budget)
+                ours = ours[(ours["algo"] == algo) & (ours["variant"] == variant)]
+                row["vs"] = f"{reference} (both at {budget:,})"
             difference, low, high = welch_interval(
-                _per_seed(runs, None, "win").to_list(),
-                _per_seed(mine[mine["variant"] == reference], None, "win").to_list())
+                _per_seed(ours, None, "win").to_list(), _per_seed(theirs, None, "win").to_list())
             moves = " moves" if not math.isnan(low) and (low > 0 or high < 0) else ""
-            row["vs"] = reference
             row["Δ win % all"] = (f"{100 * difference:+.0f} [{100 * low:+.0f}, "
                                   f"{100 * high:+.0f}]{moves}")
         rows.append(row)
@@ -195,9 +223,18 @@ def build_ablation_report(results: Results, out: Path | str,
         "rest of its wins are the opponent's crashes); crashes: red went below the hard "
         "deck.", "",
         "[per-run scores (CSV)](tables/ablations_per_run.csv)", ""]
+    compared_with = {name: v.compared_with for name, v in config.variants.items()
+                     if v.compared_with}
+    cache: dict[int, pd.DataFrame] = {}
+
+    def scores_until(decisions: int) -> pd.DataFrame:
+        if decisions not in cache:
+            cache[decisions] = run_scores(results, experiment, decisions)
+        return cache[decisions]
+
     for algo in sorted(set(scores["algo"]), key=lambda a: (a != "dqn", a)):
-        lines += [f"## {display_name(algo)}", "",
-                  to_markdown(ablation_table(scores, algo, names)), ""]
+        table = ablation_table(scores, algo, names, compared_with, scores_until)
+        lines += [f"## {display_name(algo)}", "", to_markdown(table), ""]
     run = set(scores["variant"])
     waiting = [name for name in names if name not in run]
     if waiting:

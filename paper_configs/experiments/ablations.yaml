@@ -211,6 +211,7 @@ variants:
   combined_postures_easy_first_n8:
     description: combined_postures_easy_first_long from 8 rounds at once (a gradient step per 32 decisions; recurrent per 1,600), to 300,000 decisions
     algorithms: [dqn, ddqn, dueling_dqn, lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_long, combined_postures_easy_first]
     set:
       <<: *combined
       opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
