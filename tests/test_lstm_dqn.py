@@ -299,3 +299,28 @@ def test_switch_combinations_train_to_finite_losses(
     assert (samples.burn_in_observations is not None) == (burn_in > 0 or initial_state == "stored")
     loss = model.sequence_loss(samples)
     assert th.isfinite(loss) and model._n_updates > 0
+
+
+@pytest.mark.skipif(not th.cuda.is_available(), reason="needs CUDA")
+@pytest.mark.parametrize("minimax", [False, True])
+def test_a_gradient_step_on_cuda_matches_the_cpu(minimax: bool) -> None:
+    """The same weights and the same sampled sequences give the same loss and gradients on
+    CUDA as on the CPU, up to float32 tolerance (minimax: the solver on the GPU too)."""
+    from benchmark.perf.recurrent import _filled_model
+
+    cpu = _filled_model(16, 10, th.device("cpu"), minimax)
+    gpu = _filled_model(16, 10, th.device("cuda"), minimax)
+    gpu.policy.load_state_dict(cpu.policy.state_dict())
+    samples = cpu.replay_buffer.sample(16)
+    moved = type(samples)(*(None if x is None else x.to("cuda") if isinstance(x, th.Tensor)
+                            else tuple(t.to("cuda") for t in x) for x in samples))
+    losses = []
+    for model, batch in ((cpu, samples), (gpu, moved)):
+        model.policy.optimizer.zero_grad()
+        loss = model.sequence_loss(batch)
+        loss.backward()
+        losses.append(loss.item())
+    assert losses[1] == pytest.approx(losses[0], rel=1e-4)
+    for p_cpu, p_gpu in zip(cpu.q_net.parameters(), gpu.q_net.parameters(), strict=True):
+        np.testing.assert_allclose(p_gpu.grad.cpu().numpy(), p_cpu.grad.numpy(),
+                                   rtol=1e-3, atol=1e-5)
