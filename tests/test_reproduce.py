@@ -84,6 +84,14 @@ def test_smoke_reproduce_writes_every_output(smoke: tuple[Path, Path, str]) -> N
     section = (out / "perf.md").read_text()
     assert "bench reproduce --profile smoke" in section and "gradient updates" in section
     assert "Projected `paper` profile" in section
+    perf = subprocess.run(_bench("perf", "reproduce", "--runs", str(runs), "--groups", "fig11",
+                                 "--markdown", str(out / "perf.md")),
+                          capture_output=True, text=True)
+    assert perf.returncode == 0, perf.stderr[-2000:]
+    sections = (out / "perf.md").read_text()
+    assert "## `bench reproduce --profile smoke`" in sections  # the whole profile's stays
+    fig11 = sections.split("## `bench reproduce --profile smoke --groups fig11`")[1]
+    assert "the 5 finished runs of fig11" in fig11.split("<!-- end")[0]
     manifest = json.loads((runs / "manifest.json").read_text())
     assert manifest["profile"] == "smoke" and manifest["seeds"] == [0]
     assert manifest["experiments"] == ["fig10", "fig11", "fig12"]

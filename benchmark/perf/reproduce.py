@@ -11,6 +11,7 @@ per-checkpoint costs measured here.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -30,11 +31,14 @@ PARTS: tuple[tuple[str, str], ...] = (
 )
 
 
-def run_costs(runs_root: Path | str) -> pd.DataFrame:
-    """One row per finished run: its config keys and the measured seconds of each part."""
+def run_costs(runs_root: Path | str, groups: Sequence[str] | None = None) -> pd.DataFrame:
+    """One row per finished run (of the run groups ``groups`` only, when given: ``fig11``,
+    ``ablations.combined``): its config keys and the measured seconds of each part."""
 
     runs = load_results(runs_root).runs
     runs = runs[runs["trained"]]
+    if groups is not None:
+        runs = runs[runs["experiment"].isin(list(groups))]
     costs = runs[["experiment", "algo", "scenario", "seed", "profile", *TIMING_KEYS]].copy()
     costs["timesteps"] = runs["train_timesteps"].astype(int)
     costs["checkpoints"] = runs["n_checkpoints"]
@@ -94,10 +98,17 @@ def _markdown(frame: pd.DataFrame, floats: str = "{:.3g}") -> str:
     return "\n".join(markdown_table(frame.columns, rows))
 
 
-def perf_text(runs_root: Path | str) -> str | None:
-    """The Markdown section for the profile stored under ``runs_root`` (None: no runs)."""
+def section_key(profile: str, groups: Sequence[str] | None = None) -> str:
+    """The perf.md section of a profile's runs, or of some run groups of it."""
+    key = f"bench reproduce --profile {profile}"
+    return f"{key} --groups {' '.join(groups)}" if groups else key
 
-    costs = run_costs(runs_root)
+
+def perf_text(runs_root: Path | str, groups: Sequence[str] | None = None) -> str | None:
+    """The Markdown section for the profile stored under ``runs_root`` (None: no runs), or
+    for its run groups ``groups`` only."""
+
+    costs = run_costs(runs_root, groups)
     if costs.empty:
         return None
     manifest_path = Path(runs_root) / "manifest.json"
@@ -107,13 +118,19 @@ def perf_text(runs_root: Path | str) -> str | None:
     total = float(costs[["train_s", "eval_s"]].sum().sum())
     share_rows = [{"part": label, "seconds": float(costs[key].sum()),
                    "share": f"{100 * costs[key].sum() / total:.1f}%"} for key, label in PARTS]
+    if groups:  # the manifest is the last bench reproduce's, not these runs'
+        origin = [f"- runs: the {len(costs)} finished runs of {', '.join(groups)} under "
+                  f"`{runs_root}` ({total / 60:.1f} core-minutes inside the runs)"]
+    else:
+        origin = [
+            f"- command: `{manifest.get('command', 'bench reproduce')}`",
+            f"- wall time: {manifest.get('wall_s', float('nan')) / 60:.1f} min with {jobs} "
+            f"job(s) for {len(costs)} runs ({total / 60:.1f} core-minutes inside the runs; "
+            "the rest is process start-up, imports and the report)"]
     lines = [
-        f"## `bench reproduce --profile {profile}`",
+        f"## `{section_key(profile, groups)}`",
         "",
-        f"- command: `{manifest.get('command', 'bench reproduce')}`",
-        f"- wall time: {manifest.get('wall_s', float('nan')) / 60:.1f} min with {jobs} "
-        f"job(s) for {len(costs)} runs ({total / 60:.1f} core-minutes inside the runs; the "
-        f"rest is process start-up, imports and the report)",
+        *origin,
         f"- machine: {manifest.get('machine', {}).get('cpu', '?')}, "
         f"{manifest.get('machine', {}).get('logical_cpus', '?')} logical CPUs, "
         f"torch {manifest.get('machine', {}).get('torch', '?')}, one torch thread per run",
@@ -154,12 +171,14 @@ def perf_text(runs_root: Path | str) -> str | None:
     return "\n".join(lines)
 
 
-def write_perf_section(runs_root: Path | str, perf_md: Path | str) -> Path | None:
-    """Rewrite this profile's section of ``perf_md`` (other sections stay as they are)."""
-    text = perf_text(runs_root)
+def write_perf_section(runs_root: Path | str, perf_md: Path | str,
+                       groups: Sequence[str] | None = None) -> Path | None:
+    """Rewrite this profile's (or these run groups') section of ``perf_md`` (other
+    sections stay as they are)."""
+    text = perf_text(runs_root, groups)
     if text is None:
         return None
-    profile = text.split("--profile ", 1)[1].split("`", 1)[0]
-    return update_section(perf_md, f"bench reproduce --profile {profile}", text, "Performance")
+    key = text.split("\n", 1)[0].removeprefix("## `").removesuffix("`")
+    return update_section(perf_md, key, text, "Performance")
 
 
