@@ -52,10 +52,11 @@ def section(args: argparse.Namespace, measured: pd.DataFrame, projected: pd.Data
     speedups = []
     for algo, group in measured.groupby("algo", sort=False):
         old, new = group.iloc[0], group.iloc[-1]
+        evaluation = (group["eval_s_autoreset"] / group["eval_s_once"]).to_list()
         speedups.append({
             "algo": algo,
             "training": f"{old['train_ms_per_decision'] / new['train_ms_per_decision']:.2f}x",
-            "evaluation": f"{old['eval_s_autoreset'] / new['eval_s_once']:.2f}x"})
+            "evaluation (each model)": ", ".join(f"{ratio:.2f}x" for ratio in evaluation)})
     old_total = projected[projected["setting"].str.startswith("1 env")]["core_h"].sum()
     new_total = projected[~projected["setting"].str.startswith("1 env")]["core_h"].sum()
     lines = [
@@ -72,11 +73,13 @@ def section(args: argparse.Namespace, measured: pd.DataFrame, projected: pd.Data
         *_table(measured, ["algo", "setting", "decisions", "train_ms_per_decision",
                            "gradient_ms_per_decision", "other_ms_per_decision",
                            "eval_s_autoreset", "eval_s_once"]), "",
-        "Same-run ratios (old / new):", "",
-        *_table(pd.DataFrame(speedups), ["algo", "training", "evaluation"]), "",
+        "Same-run ratios (old / new; training: one env against several, evaluation: the "
+        "same model with autoreset against each round once):", "",
+        *_table(pd.DataFrame(speedups), ["algo", "training", "evaluation (each model)"]), "",
         "Projected `paper` profile on this machine from these costs (figs 10 and 11, "
-        "300 checkpoints a run; evaluation of short-trained agents, whose rounds end early: "
-        "a lower bound of the evaluation part):", "",
+        "300 checkpoints a run; evaluation at both models' mean cost, the old way and the "
+        "new; short-trained agents' rounds end early, so the evaluation part is a lower "
+        "bound):", "",
         *_table(projected, ["algo", "setting", "runs", "train_ms_per_decision",
                             "train_core_h", "eval_core_h", "core_h"]), "",
         f"Total: {old_total:.1f} core-hours with the old settings, {new_total:.1f} with the "

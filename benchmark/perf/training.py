@@ -4,9 +4,10 @@ For each algorithm the same reading is trained twice in this process, one settin
 other: collecting from one round at a time (the Table-3 replay ratio) and from ``n_envs``
 rounds at once (SB3 steps them together; ``train_freq`` then counts steps of the vector env,
 so the replay ratio falls by ``n_envs``, a hyperparameter whose learning curves
-reports/ablations.md measures). The last model then plays ``--rounds`` rounds against the
-expert the way evaluation used to (ended rounds restart and fly on, unused) and the way it
-does now (each round once); both give the same record. From these costs the ``paper``
+reports/ablations.md measures). Each last model then plays ``--rounds`` rounds against
+the expert the way evaluation used to (ended rounds restart and fly on, unused) and the way
+it does now (each round once), fastest of two interleaved plays each; both give the same
+record. From these costs the ``paper``
 profile (Figs. 10 and 11) is projected for both settings, as ``bench perf reproduce``
 projects it from a profile's runs.
 
@@ -56,17 +57,22 @@ def train_once(algo: str, decisions: int, n_envs: int, variant: str, seed: int,
     return train_run(config, paths), paths
 
 
-def time_evaluation(paths: RunPaths, timesteps: int, rounds: int) -> dict[str, float]:
-    """Seconds of ``rounds`` rounds against the expert, restarting ended rounds and not."""
+def time_evaluation(paths: RunPaths, timesteps: int, rounds: int,
+                    repeats: int = 2) -> dict[str, float]:
+    """Seconds of ``rounds`` rounds against the expert, restarting ended rounds and not:
+    the fastest of ``repeats`` interleaved plays each, after a warm-up play."""
     config = paths.load_config()
     model = load_model(paths, paths.checkpoint(timesteps), device="cpu")
-    seconds = {}
-    records = []
-    for autoreset in (True, False):
-        start = time.perf_counter()
-        records.append(play_rounds(model, config, "expert", rounds, autoreset=autoreset))
-        seconds["autoreset" if autoreset else "once"] = time.perf_counter() - start
-    if records[0].summary() != records[1].summary():
+    play_rounds(model, config, "expert", rounds)  # compiled kernels loaded, caches warm
+    seconds = {"autoreset": float("inf"), "once": float("inf")}
+    summaries = {}
+    for _ in range(repeats):
+        for autoreset, key in ((True, "autoreset"), (False, "once")):
+            start = time.perf_counter()
+            played = play_rounds(model, config, "expert", rounds, autoreset=autoreset)
+            seconds[key] = min(seconds[key], time.perf_counter() - start)
+            summaries[key] = played.summary()
+    if summaries["autoreset"] != summaries["once"]:
         raise AssertionError("evaluation played once gave other rounds than with autoreset")
     return seconds
 
@@ -96,17 +102,22 @@ def measure(algorithms: list[str], decisions: int, recurrent_decisions: int, n_e
 
 def projections(measured: pd.DataFrame) -> pd.DataFrame:
     """The paper profile's core-hours per algorithm, old settings (one env, evaluation with
-    autoreset) against new (``n_envs``, each round once)."""
+    autoreset) against new (``n_envs``, each round once).
+
+    An evaluation's cost depends on how long the agent's rounds last, not on how it was
+    trained: both projections take the algorithm's two models' mean time per checkpoint
+    and opponent, with autoreset (old) and each round once (new)."""
     paper = load_profile("paper")
     runs_per_algo, paper_steps, every = paper_runs_per_algorithm(paper)
     rows = []
-    for (_, n_envs), group in measured.groupby(["algo", "n_envs"], sort=False):
+    for (algo, n_envs), group in measured.groupby(["algo", "n_envs"], sort=False):
         old = n_envs == 1
+        both = measured[measured["algo"] == algo]
         costs = pd.DataFrame({
             "algo": group["algo"], "train_s": group["train_ms_per_decision"] * group[
                 "decisions"] / 1e3, "timesteps": group["decisions"], "checkpoints": 1,
             "opponents": 1,
-            "eval_s": group["eval_s_autoreset" if old else "eval_s_once"]})
+            "eval_s": both["eval_s_autoreset" if old else "eval_s_once"].mean()})
         table = project_paper(costs, paper_steps, runs_per_algo, every, jobs=1)
         row = table.iloc[0].to_dict()
         row["setting"] = ("1 env, evaluation with autoreset" if old
