@@ -59,6 +59,8 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench report --runs runs --out reports --only ablations
 	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference.
