@@ -28,7 +28,8 @@ def test_bench_perf_train_writes_its_section(tmp_path: Path) -> None:
                  "2", "--rounds", "2", "--markdown", str(report)]) == 0
     text = report.read_text()
     for needle in ("<!-- begin bench perf train -->", "| dqn | 1 env (Table 3) | 1200 |",
-                   "| dqn | 2 envs | 1200 |", "Same-run ratios", "evaluation (each model)", "core-hours with the old"):
+                   "| dqn | 2 envs | 1200 |", "Same-run ratios", "evaluation (each model)",
+                   "core-hours with the old"):
         assert needle in text, needle
     assert main(["perf", "train", "--decisions", "0"]) == 2
     assert main(["perf", "train", "--algorithms", "dqn", "--decisions", "1201",
