@@ -158,6 +158,12 @@ def test_rounds_played_at_once(tmp_path: Path, dqn_run: RunPaths) -> None:
 
     a, b = weights(first), weights(second)
     assert all(th.equal(a[k], b[k]) for k in a)
+    # a rollout of train_freq steps of the vector env (4 x 250 decisions) would run past
+    # the total: training stops there, at the checkpoint of the total
+    long_rollouts = RunPaths(tmp_path / "c")
+    done = train_run(_config(extra=["n_envs=4", "train_freq=250"]), long_rollouts)
+    assert done["timesteps"] == 1200
+    assert [step for step, _ in long_rollouts.checkpoints()] == [400, 800, 1200]
     for bad, message in (("n_envs=3", "checkpoint_every: 400 is not a multiple of n_envs 3"),
                          ("n_envs=0", "n_envs: expected a positive integer")):
         with pytest.raises(ConfigError, match=message):

@@ -202,7 +202,10 @@ class EpisodeLog(BaseCallback):
             self.num_timesteps % PROGRESS_EVERY == 0 or self.num_timesteps == self.total
         ):
             self.progress(self.num_timesteps, self.total)
-        return True
+        # SB3 ends a rollout only after train_freq steps of the vector env: with several
+        # envs those can run past the total (a recurrent run's 1,600 decisions a rollout
+        # took 300,000 to 300,800). Stop at the total, after its checkpoint.
+        return self.num_timesteps < self.total
 
     def _end_episode(self, env: int, info: dict[str, Any]) -> None:
         sums = self._sums[env]
