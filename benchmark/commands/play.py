@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 
 import numpy as np
 from rich.console import Console
@@ -116,6 +117,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(fig11, ablations.combined, ...)")
 
 
+def _write_report(flag: str, path: str, build: Callable[[], str]) -> int:
+    """Build a report and write it to ``path``; a missing input is one line naming ``flag``."""
+    try:
+        text = build()
+    except (FileNotFoundError, ValueError) as error:
+        print(f"bench play: {flag}: {error}", file=sys.stderr)
+        return 2
+    write_atomic(path, text)
+    print(f"wrote {path}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     if args.rounds < 1:
         print(f"bench play: --rounds must be >= 1, got {args.rounds}", file=sys.stderr)
@@ -129,14 +142,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {args.report}")
         return 0
     if args.agents_report:
-        try:
-            text = build_agent_postures_report(args.agents, args.rounds, args.seed)
-        except (FileNotFoundError, ValueError) as error:
-            print(f"bench play: --agents-report: {error}", file=sys.stderr)
-            return 2
-        write_atomic(args.agents_report, text)
-        print(f"wrote {args.agents_report}")
-        return 0
+        return _write_report("--agents-report", args.agents_report,
+                             lambda: build_agent_postures_report(args.agents, args.rounds,
+                                                                 args.seed))
     if args.runs_report:
         if not args.groups:
             print("bench play: --runs-report needs --groups (directories under --runs)",
@@ -144,15 +152,9 @@ def run(args: argparse.Namespace) -> int:
             return 2
         command = (f"bench play --runs-report {args.runs_report} --runs {args.runs} --groups "
                    f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}")
-        try:
-            text = build_runs_postures_report(args.runs, args.groups, command, args.rounds,
-                                              args.seed)
-        except (FileNotFoundError, ValueError) as error:
-            print(f"bench play: --runs-report: {error}", file=sys.stderr)
-            return 2
-        write_atomic(args.runs_report, text)
-        print(f"wrote {args.runs_report}")
-        return 0
+        return _write_report("--runs-report", args.runs_report,
+                             lambda: build_runs_postures_report(args.runs, args.groups, command,
+                                                                args.rounds, args.seed))
     if args.acmi and not 0 <= args.acmi_round < args.rounds:
         print(f"bench play: --acmi-round must be in 0..{args.rounds - 1}, got "
               f"{args.acmi_round}", file=sys.stderr)
