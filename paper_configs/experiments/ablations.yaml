@@ -208,6 +208,9 @@ variants:
   # runs had finished (every algorithm of the done-when; the reading is unchanged). For the
   # recurrent ones the same rule gives a gradient step per 1,600 decisions instead of 200,
   # measured against their round-4 runs (one env, combined_postures_easy_first, 50,000).
+  # Those recurrent runs stored here trained to 300,800 decisions: SB3 ends a rollout only
+  # after train_freq steps of the vector env (1,600 decisions), since fixed (runs stop at
+  # their total).
   combined_postures_easy_first_n8:
     description: combined_postures_easy_first_long from 8 rounds at once (a gradient step per 32 decisions; recurrent per 1,600), to 300,000 decisions
     algorithms: [dqn, ddqn, dueling_dqn, lstm_dqn, lstm_dqn_her]
