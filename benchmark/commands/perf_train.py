@@ -13,8 +13,9 @@ import torch
 
 from benchmark.experiments.configs import ALGORITHM_ORDER, ConfigError
 from benchmark.experiments.machine import cpu_model
+from benchmark.perf.reproduce import frame_markdown
 from benchmark.perf.training import measure, ordered, projections
-from benchmark.reporting.report_file import markdown_table, update_section
+from benchmark.reporting.report_file import update_section
 
 SECTION = "bench perf train"
 
@@ -40,12 +41,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write the section into this report (e.g. reports/perf.md)")
 
 
-def _table(frame: pd.DataFrame, columns: list[str]) -> list[str]:
-    rows = [[f"{v:.3g}" if isinstance(v, float) else v for v in row]
-            for row in frame[columns].itertuples(index=False)]
-    return markdown_table(columns, rows)
-
-
 def section(args: argparse.Namespace, measured: pd.DataFrame, projected: pd.DataFrame) -> str:
     command = "bench perf train " + " ".join(sys.argv[3:]) if len(sys.argv) > 3 else (
         "bench perf train")
@@ -57,8 +52,8 @@ def section(args: argparse.Namespace, measured: pd.DataFrame, projected: pd.Data
             "algo": algo,
             "training": f"{old['train_ms_per_decision'] / new['train_ms_per_decision']:.2f}x",
             "evaluation (each model)": ", ".join(f"{ratio:.2f}x" for ratio in evaluation)})
-    old_total = projected[projected["setting"].str.startswith("1 env")]["core_h"].sum()
-    new_total = projected[~projected["setting"].str.startswith("1 env")]["core_h"].sum()
+    old = projected["n_envs"] == 1
+    old_total, new_total = projected[old]["core_h"].sum(), projected[~old]["core_h"].sum()
     lines = [
         "## Training and evaluation, old settings against new (`bench perf train`)", "",
         f"- command: `{command}`",
@@ -70,18 +65,18 @@ def section(args: argparse.Namespace, measured: pd.DataFrame, projected: pd.Data
         f"{args.n_envs}, back to back in one process; the last model plays {args.rounds} "
         "rounds against the expert both ways (the records are checked equal)", "",
         "Measured (milliseconds per decision; seconds per checkpoint and opponent):", "",
-        *_table(measured, ["algo", "setting", "decisions", "train_ms_per_decision",
-                           "gradient_ms_per_decision", "other_ms_per_decision",
-                           "eval_s_autoreset", "eval_s_once"]), "",
+        frame_markdown(measured[["algo", "setting", "decisions", "train_ms_per_decision",
+                                 "gradient_ms_per_decision", "other_ms_per_decision",
+                                 "eval_s_autoreset", "eval_s_once"]]), "",
         "Same-run ratios (old / new; training: one env against several, evaluation: the "
         "same model with autoreset against each round once):", "",
-        *_table(pd.DataFrame(speedups), ["algo", "training", "evaluation (each model)"]), "",
+        frame_markdown(pd.DataFrame(speedups)), "",
         "Projected `paper` profile on this machine from these costs (figs 10 and 11, "
         "300 checkpoints a run; evaluation at both models' mean cost, the old way and the "
         "new; short-trained agents' rounds end early, so the evaluation part is a lower "
         "bound):", "",
-        *_table(projected, ["algo", "setting", "runs", "train_ms_per_decision",
-                            "train_core_h", "eval_core_h", "core_h"]), "",
+        frame_markdown(projected[["algo", "setting", "runs", "train_ms_per_decision",
+                                  "train_core_h", "eval_core_h", "core_h"]]), "",
         f"Total: {old_total:.1f} core-hours with the old settings, {new_total:.1f} with the "
         f"new ({old_total / new_total:.1f}x).",
     ]

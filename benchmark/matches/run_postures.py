@@ -12,7 +12,6 @@ range. Round ``i`` of every match is seeded ``seed + i``.
 from __future__ import annotations
 
 import datetime as dt
-import math
 import sys
 import time
 from pathlib import Path
@@ -27,7 +26,7 @@ from benchmark.matches.agents import Agent, trained_game
 from benchmark.matches.play import POSTURES
 from benchmark.reporting.ablations import percent_interval, t_interval
 from benchmark.reporting.report_file import markdown_table
-from benchmark.reporting.stats import FINAL_WINDOW
+from benchmark.reporting.stats import FINAL_WINDOW, final_window
 from envs.layout import RED
 
 RUN_OPPONENTS: tuple[str, ...] = ("straight", "random", "expert")
@@ -44,7 +43,7 @@ def run_agent(run: RunPaths, timesteps: int) -> Agent:
 def final_checkpoints(run: RunPaths) -> list[int]:
     """The timesteps of the run's final window of checkpoints still on disk."""
     steps = [timesteps for timesteps, _ in run.checkpoints()]
-    return steps[-max(1, math.ceil(FINAL_WINDOW * len(steps) - 1e-9)):] if steps else []
+    return steps[-final_window(len(steps)):] if steps else []
 
 
 def score_run(run: RunPaths, opponents: tuple[str, ...], rounds: int, seed: int,

@@ -92,7 +92,8 @@ def paper_runs_per_algorithm(paper: Profile) -> tuple[dict[str, int], int, int]:
     return runs_per_algo, paper_steps, checkpoint_every
 
 
-def _markdown(frame: pd.DataFrame, floats: str = "{:.3g}") -> str:
+def frame_markdown(frame: pd.DataFrame, floats: str = "{:.3g}") -> str:
+    """A DataFrame as a Markdown table, floats formatted with ``floats``."""
     rows = ([floats.format(v) if isinstance(v, float) else v for v in row]
             for row in frame.itertuples(index=False))
     return "\n".join(markdown_table(frame.columns, rows))
@@ -137,7 +138,7 @@ def perf_text(runs_root: Path | str, groups: Sequence[str] | None = None) -> str
         "",
         "Where the time inside the runs goes (wall clocks around each part, summed over runs):",
         "",
-        _markdown(pd.DataFrame(share_rows), "{:.1f}"),
+        frame_markdown(pd.DataFrame(share_rows), "{:.1f}"),
         "",
     ]
     per_algo = costs.groupby("algo", sort=False).agg(
@@ -149,7 +150,7 @@ def perf_text(runs_root: Path | str, groups: Sequence[str] | None = None) -> str
         "{:.0f}%".format)
     per_algo["eval_s_per_checkpoint"] = per_algo["eval_s"] / per_algo["checkpoints"]
     lines += ["Per algorithm:", "",
-              _markdown(per_algo[["algo", "runs", "decisions", "train_ms_per_decision",
+              frame_markdown(per_algo[["algo", "runs", "decisions", "train_ms_per_decision",
                                   "gradient_share", "eval_s_per_checkpoint"]]), ""]
     if profile != "paper":
         paper = load_profile("paper")
@@ -161,7 +162,7 @@ def perf_text(runs_root: Path | str, groups: Sequence[str] | None = None) -> str
             "the cost per decision and per checkpoint stays as measured (rounds that last "
             "longer as agents improve would make evaluation dearer):",
             "",
-            _markdown(projection[["algo", "runs", "train_ms_per_decision", "train_core_h",
+            frame_markdown(projection[["algo", "runs", "train_ms_per_decision", "train_core_h",
                                   "eval_core_h", "core_h"]]),
             "",
             f"Total: {projection['core_h'].sum():.0f} core-hours, about "

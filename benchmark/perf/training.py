@@ -119,7 +119,7 @@ def projections(measured: pd.DataFrame) -> pd.DataFrame:
             "opponents": 1,
             "eval_s": both["eval_s_autoreset" if old else "eval_s_once"].mean()})
         table = project_paper(costs, paper_steps, runs_per_algo, every, jobs=1)
-        row = table.iloc[0].to_dict()
+        row = {**table.iloc[0].to_dict(), "n_envs": n_envs}
         row["setting"] = ("1 env, evaluation with autoreset" if old
                           else f"{n_envs} envs, each round once")
         rows.append(row)

@@ -30,7 +30,7 @@ from scipy import stats as scipy_stats
 
 from benchmark.experiments.configs import Experiment, load_experiment
 from benchmark.reporting.results import Results, display_name
-from benchmark.reporting.stats import CONFIDENCE, FINAL_WINDOW
+from benchmark.reporting.stats import CONFIDENCE, FINAL_WINDOW, final_window
 from benchmark.reporting.tables import to_markdown
 from envs.files import write_atomic
 
@@ -52,8 +52,7 @@ def run_scores(results: Results, experiment: str,
     for (label, algo, seed, opponent), group in frame.groupby(
             ["experiment", "algo", "seed", "opponent"], sort=False):
         group = group.sort_values("timesteps")
-        n_last = max(1, math.ceil(FINAL_WINDOW * len(group) - 1e-9))
-        tail = group.tail(n_last)
+        tail = group.tail(final_window(len(group)))
         rounds = tail["rounds"].to_numpy(dtype=float)
         rows.append({
             "variant": label.removeprefix(prefix), "algo": algo, "seed": int(seed),

@@ -290,6 +290,12 @@ def convergence_episode(episodes: ArrayLike, values: ArrayLike, band: float = CO
     return float(x[first])
 
 
+def final_window(n_checkpoints: int) -> int:
+    """How many of a run's last checkpoints make its final score: ``FINAL_WINDOW`` of
+    them, at least one."""
+    return max(1, math.ceil(FINAL_WINDOW * n_checkpoints - 1e-9))
+
+
 def final_win_rate(evaluations: Any) -> float:
     """A seed's final win rate against one opponent: the mean win fraction over the last
     ``FINAL_WINDOW`` (at least one) of its checkpoints, so that one lucky checkpoint does
@@ -304,5 +310,4 @@ def final_win_rate(evaluations: Any) -> float:
         rates = np.asarray(evaluations, dtype=float).ravel()
     if rates.size == 0:
         return math.nan
-    n_last = max(1, math.ceil(FINAL_WINDOW * rates.size - 1e-9))
-    return float(np.mean(rates[-n_last:]))
+    return float(np.mean(rates[-final_window(rates.size):]))
