@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -222,3 +222,36 @@ variants:
       timesteps: 300000
       exploration_fraction: 0.05
       n_envs: 8
+
+  # ---- round 7, fixed before it ran, after round 6: Double DQN came closest to the bar,
+  # and consecutive checkpoints of one run flip between 0 and 100 wins against `straight`.
+  # One change at a time on round 6's reading, Double DQN only (the cheapest algorithm that
+  # came close), compared with its round-6 runs at equal decisions on the same measures:
+  # the learning rate a tenth of Table 3's (smaller steps between checkpoints), and four
+  # gradient steps per step of the 8-env vector (one per 8 decisions instead of 32, half the
+  # one-env replay ratio). The recurrent algorithms are not in this round: at the one-env
+  # replay ratio a 300,000-decision run costs about 2 core-hours each (reports/perf.md).
+  combined_postures_easy_first_n8_lr_tenth:
+    description: combined_postures_easy_first_n8 with the learning rate a tenth of Table 3's (Double DQN, 0.0001)
+    algorithms: [ddqn]
+    compared_with: [combined_postures_easy_first_n8]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      learning_rate: 0.0001
+  combined_postures_easy_first_n8_gs4:
+    description: combined_postures_easy_first_n8 with 4 gradient steps per vector step (Double DQN, one per 8 decisions)
+    algorithms: [ddqn]
+    compared_with: [combined_postures_easy_first_n8]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      gradient_steps: 4
