@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -255,3 +255,24 @@ variants:
       exploration_fraction: 0.05
       n_envs: 8
       gradient_steps: 4
+
+  # ---- round 8, fixed before it ran, after round 6 (the recurrent runs: no chase of
+  # `straight`, 187 gradient steps in 300,000 decisions at 8 envs). The one-env frequency of
+  # Table 3's gradient step (one per 200 decisions) on sequences of 20 decisions instead of
+  # 100: 8x the gradient steps of round 6 for 1.6x its replayed decisions, since at the
+  # one-env replay ratio a run costs about 2 core-hours. LSTM-DQN-HER only (the paper's
+  # method), to 150,000 decisions (epsilon's decay over the same first 15,000), compared
+  # with round 6's runs cut to the same 150,000.
+  combined_postures_easy_first_n8_seq20:
+    description: combined_postures_easy_first_n8 with 20-decision sequences and a gradient step per 200 decisions (LSTM-DQN-HER, to 150,000)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 150000
+      exploration_fraction: 0.1
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
