@@ -102,3 +102,18 @@ def test_a_longer_variant_is_compared_at_its_references_budget(tmp_path: Path) -
     assert "| 90 [" in row
     assert "combined_postures_easy_first (both at 5,000)" in row and "| +0 [" in row
     assert "moves" not in row
+
+
+def test_a_shorter_variant_is_compared_with_its_reference_cut_to_its_budget(
+        tmp_path: Path) -> None:
+    """combined_postures_easy_first_n8_seq20 stops at half its reference's decisions: the
+    reference is scored on its checkpoints up to that budget, not on its late ones."""
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    for seed, late in enumerate((80, 90, 100)):
+        _run(runs, "combined_postures_easy_first_n8", seed, [10, 20, 20, 30, 30] + [late] * 5)
+        _run(runs, "combined_postures_easy_first_n8_seq20", seed, [10, 20, 20, 30, 30])
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    row = next(line for line in (out / "ablations.md").read_text().splitlines()
+               if line.startswith("| combined_postures_easy_first_n8_seq20"))
+    assert "combined_postures_easy_first_n8 (both at 5,000)" in row and "| +0 [" in row
+    assert "moves" not in row

@@ -332,7 +332,8 @@ def test_command_line(runs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     _fake_trajectories(monkeypatch, calls)
     seen: list = []
     monkeypatch.setattr(report_command, "build_report",
-                        lambda runs_root, out: seen.append((runs_root, out)) or out / "REPORT.md")
+                        lambda runs_root, out, paper_runs=None:
+                        seen.append((runs_root, out)) or out / "REPORT.md")
     parser = argparse.ArgumentParser()
     report_command.add_arguments(parser)
     args = parser.parse_args(["--runs", str(runs), "--out", str(tmp_path)])

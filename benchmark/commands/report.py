@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from benchmark.reporting.report import build_ablations, build_report
+from benchmark.reporting.report import build_ablations, build_paper_profile, build_report
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -15,9 +15,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "from the first where it is finished")
     parser.add_argument("--out", type=Path, default=Path("reports"),
                         help="folder for figures/, tables/ and REPORT.md (default reports/)")
-    parser.add_argument("--only", choices=("ablations",), default=None,
+    parser.add_argument("--only", choices=("ablations", "paper"), default=None,
                         help="ablations: write only ablations.md, its table and the kept "
-                             "agents of its runs, leaving REPORT.md as it is")
+                             "agents of its runs, leaving REPORT.md as it is; paper: rewrite "
+                             "only REPORT.md's section on the paper profile's committed runs")
+    parser.add_argument("--paper-runs", type=Path, default=None, metavar="DIR",
+                        help="the paper profile's committed runs that REPORT.md counts "
+                             "(default OUT/paper_runs)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -29,6 +33,10 @@ def run(args: argparse.Namespace) -> int:
             return 1
         print(f"wrote {path}")
         return 0
-    path = build_report(args.runs, args.out)
+    if args.only == "paper":
+        path = build_paper_profile(args.out, args.paper_runs)
+        print(f"wrote {path}")
+        return 0
+    path = build_report(args.runs, args.out, paper_runs=args.paper_runs)
     print(f"wrote {path}")
     return 0

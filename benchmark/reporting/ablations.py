@@ -183,6 +183,10 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
                 ours = scores_until(budget)
                 ours = ours[(ours["algo"] == algo) & (ours["variant"] == variant)]
                 row["vs"] = f"{reference} (both at {budget:,})"
+            elif row["decisions"] < budget and scores_until is not None:
+                theirs = scores_until(int(row["decisions"]))
+                theirs = theirs[(theirs["algo"] == algo) & (theirs["variant"] == reference)]
+                row["vs"] = f"{reference} (both at {int(row['decisions']):,})"
             difference, low, high = welch_interval(
                 _per_seed(ours, None, "win").to_list(), _per_seed(theirs, None, "win").to_list())
             moves = " moves" if not math.isnan(low) and (low > 0 or high < 0) else ""

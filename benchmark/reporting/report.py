@@ -26,6 +26,10 @@ from benchmark.reporting import stats
 from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.reporting.kept_agents import keep_agents
+from benchmark.reporting.paper_profile import (
+    paper_profile_section,
+    update_paper_profile_section,
+)
 from benchmark.reporting.results import (
     ALGOS,
     Results,
@@ -285,13 +289,15 @@ def _figure_line(path: Path | None, out: Path, caption: str, missing: str) -> li
 
 
 def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, *,
-                 paper: Any | None = None) -> Path:
+                 paper: Any | None = None, paper_runs: Path | str | None = None) -> Path:
     """Write figures/, tables/ and REPORT.md under ``out``; returns REPORT.md's path.
 
     ``runs_root``: one runs root or several (runs trained here and results committed from
     elsewhere, :func:`.results.load_results`); Fig. 12's trajectories replay checkpoints,
     which only the first root is searched for. ``paper`` replaces
-    ``benchmark.experiments.configs.load_paper_results()`` when given.
+    ``benchmark.experiments.configs.load_paper_results()`` when given. ``paper_runs``
+    (default ``<out>/paper_runs``) holds the committed runs of the paper profile, which
+    REPORT.md counts in a section of their own (:mod:`.paper_profile`).
     """
     roots, out = runs_roots(runs_root), Path(out)
     runs_root = roots[0]
@@ -314,6 +320,8 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
              "Figures, tables and the comparison below are computed from the stored runs "
              f"under {_roots_text(roots)} by `bench report`; nothing here is retrained.", ""]
     lines += _manifest_lines(results, roots, out)
+    paper_root = Path(paper_runs) if paper_runs is not None else out / "paper_runs"
+    lines += [paper_profile_section(paper_root, paper_root.as_posix()), ""]
 
     lines += ["## The paper's claims beside ours", "", AGREEMENT_RULE, "",
               "Win rates are the final win rate (mean over the last "
@@ -399,8 +407,17 @@ def build_ablations(runs_root: Path | str | Sequence[Path | str],
     return path
 
 
+def build_paper_profile(out: Path | str, paper_runs: Path | str | None = None) -> Path:
+    """Rewrite only ``<out>/REPORT.md``'s section on the paper profile's committed runs
+    (``paper_runs``, default ``<out>/paper_runs``), leaving the rest of REPORT.md as it is:
+    a shard committed on a machine without the other runs still updates the count."""
+    out = Path(out)
+    root = Path(paper_runs) if paper_runs is not None else out / "paper_runs"
+    return update_paper_profile_section(out / "REPORT.md", root)
+
+
 def _or_missing(frame: pd.DataFrame) -> str:
     return (to_markdown(frame) if not frame.empty else "Missing: no data.\n") + "\n"
 
 
-__all__ = ["build_ablations", "build_report", "claims_table"]
+__all__ = ["build_ablations", "build_paper_profile", "build_report", "claims_table"]

@@ -28,6 +28,13 @@ def _markers(key: str) -> tuple[str, str]:
     return f"<!-- begin {key} -->", f"<!-- end {key} -->"
 
 
+def marked_section(key: str, body: str) -> str:
+    """``body`` between the markers of section ``key``, as :func:`update_section` finds it
+    (for a report written whole that keeps one section refreshable on its own)."""
+    begin, end = _markers(key)
+    return f"{begin}\n{body.strip()}\n{end}"
+
+
 def update_section(path: Path | str, key: str, body: str, title: str) -> Path:
     """Replace the section ``key`` of the report at ``path`` by ``body`` (append if absent).
 
@@ -36,7 +43,7 @@ def update_section(path: Path | str, key: str, body: str, title: str) -> Path:
     """
     target = Path(path)
     begin, end = _markers(key)
-    block = f"{begin}\n{body.strip()}\n{end}"
+    block = marked_section(key, body)
     text = target.read_text(encoding="utf-8") if target.is_file() else f"# {title}\n"
     pattern = re.compile(re.escape(begin) + r".*?" + re.escape(end), re.DOTALL)
     if pattern.search(text):
