@@ -262,10 +262,12 @@ variants:
   # 100: 8x the gradient steps of round 6 for 1.6x its replayed decisions, since at the
   # one-env replay ratio a run costs about 2 core-hours. LSTM-DQN-HER only (the paper's
   # method), to 150,000 decisions (epsilon's decay over the same first 15,000), compared
-  # with round 6's runs cut to the same 150,000.
+  # with round 6's runs cut to the same 150,000. LSTM-DQN was added while the first
+  # LSTM-DQN-HER run was training, before any result of it was seen (every algorithm of
+  # the done-when; the reading is unchanged).
   combined_postures_easy_first_n8_seq20:
-    description: combined_postures_easy_first_n8 with 20-decision sequences and a gradient step per 200 decisions (LSTM-DQN-HER, to 150,000)
-    algorithms: [lstm_dqn_her]
+    description: combined_postures_easy_first_n8 with 20-decision sequences and a gradient step per 200 decisions (recurrent algorithms, to 150,000)
+    algorithms: [lstm_dqn, lstm_dqn_her]
     compared_with: [combined_postures_easy_first_n8]
     set:
       <<: *combined
