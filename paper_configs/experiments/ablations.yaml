@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -275,6 +275,25 @@ variants:
       posture_curriculum: *postures
       timesteps: 150000
       exploration_fraction: 0.1
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+
+  # ---- round 9, fixed after round 8 (both recurrent algorithms +19 to +21 points of win %
+  # all at 150,000 decisions against round 6 cut to the same budget, intervals above 0) and
+  # before it ran: the same training carried on to the paper's 300,000 decisions (epsilon's
+  # decay over the same first 15,000), compared with round 6 at equal decisions.
+  # LSTM-DQN-HER runs first; LSTM-DQN's runs follow as time allows.
+  combined_postures_easy_first_n8_seq20_long:
+    description: combined_postures_easy_first_n8_seq20 carried on to 300,000 decisions
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
       n_envs: 8
       sequence_length: 20
       train_freq: 25
