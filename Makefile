@@ -61,6 +61,9 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_rounds_7_8.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_lr_tenth \
+		ablations.combined_postures_easy_first_n8_gs4 ablations.combined_postures_easy_first_n8_seq20
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference.

@@ -99,7 +99,8 @@ def paper_profile_lines(root: Path, shown_as: str,
         "runs. A "
         f"shard is run with `bench reproduce {' '.join(experiments)} --profile {profile} "
         "--shard K/N --runs runs-paper --no-report` on any machine and committed with "
-        f"`bench export {shown_as} --runs runs-paper --models`; an interrupted shard resumes.",
+        f"`bench export {shown_as} --runs runs-paper --models`; an interrupted shard keeps its "
+        "finished runs.",
         "",
     ]
     if not finished:
