@@ -24,9 +24,9 @@ from benchmark.experiments.configs import (
     resolve_run,
 )
 from benchmark.experiments.evaluation import evaluate_run, selection_key
-from benchmark.experiments.export import export_runs
+from benchmark.experiments.export import export_runs, merged_manifest
 from benchmark.experiments.retention import kept_checkpoints
-from benchmark.experiments.runs import RunPaths, write_json_atomic
+from benchmark.experiments.runs import RunPaths, read_json, write_json_atomic
 from benchmark.experiments.training import train_run
 from benchmark.reporting.results import load_results
 
@@ -97,3 +97,29 @@ def test_a_report_reads_several_roots_each_run_once(runs_root: Path, tmp_path: P
     assert both.manifest == {"profile": "smoke", "seeds": [0, 1]}
     # only here, unfinished: the run is read from here and counts as not evaluated
     assert not load_results([here]).runs["evaluated"].all()
+
+
+def test_an_export_into_committed_results_keeps_their_manifest_runs(tmp_path: Path) -> None:
+    """Results exported on two days into one folder: the manifest lists the runs of both,
+    the union of their seeds and experiments, and the newest export's own keys."""
+    source, out = tmp_path / "runs", tmp_path / "results"
+    committed = {"profile": "ablation", "seeds": [0, 1], "experiments": ["ablations"],
+                 "started_utc": "day 1", "runs": {"a seed 0": {"timesteps": 1},
+                                                  "b seed 0": {"timesteps": 1}}}
+    new = {"profile": "ablation", "seeds": [1, 2], "experiments": ["ablations"],
+           "started_utc": "day 2", "runs": {"b seed 0": {"timesteps": 2},
+                                            "c seed 0": {"timesteps": 2}}}
+    assert merged_manifest(committed, new) == {
+        "profile": "ablation", "seeds": [0, 1, 2], "experiments": ["ablations"],
+        "started_utc": "day 2", "runs": {"a seed 0": {"timesteps": 1},
+                                         "b seed 0": {"timesteps": 2},
+                                         "c seed 0": {"timesteps": 2}}}
+    run = RunPaths(source / "fig11" / "dqn" / "fig9c" / "seed_0")
+    run.eval_dir.mkdir(parents=True)
+    for marker in (run.train_done, run.eval_done):
+        write_json_atomic(marker, {})
+    write_json_atomic(source / "manifest.json", new)
+    out.mkdir()
+    write_json_atomic(out / "manifest.json", committed)
+    assert len(export_runs(source, out)) == 1
+    assert read_json(out / "manifest.json") == merged_manifest(committed, new)

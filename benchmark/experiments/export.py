@@ -13,9 +13,10 @@ from __future__ import annotations
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from benchmark.experiments.retention import kept_checkpoints
-from benchmark.experiments.runs import RunPaths
+from benchmark.experiments.runs import RunPaths, read_json, write_json_atomic
 from envs.files import write_file_atomic
 
 RESULT_FILES: tuple[str, ...] = ("config.json", "episodes.csv", "train_done.json",
@@ -60,17 +61,35 @@ def export_run(run: RunPaths, target: Path | str, models: bool = False) -> RunPa
     return out
 
 
+def merged_manifest(committed: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
+    """One ``manifest.json`` for results exported on several days: the newest export's
+    keys, the runs of both (the newest wins for a run in both), and the union of their
+    seeds and experiments (what a report plans the missing runs from)."""
+    merged = {**committed, **new}
+    runs = {**(committed.get("runs") or {}), **(new.get("runs") or {})}
+    if runs:
+        merged["runs"] = runs
+    for key in ("seeds", "experiments"):
+        values = [*(committed.get(key) or []), *(new.get(key) or [])]
+        if values:
+            merged[key] = sorted(set(values), key=values.index)
+    return merged
+
+
 def export_runs(root: Path | str, out: Path | str, groups: Sequence[str] | None = None,
                 models: bool = False) -> list[RunPaths]:
     """Export every finished run under ``root`` into ``out`` (same relative paths) and the
-    root's ``manifest.json``; returns the exported runs."""
+    root's ``manifest.json``, merged into the one already there (:func:`merged_manifest`);
+    returns the exported runs."""
     root, out = Path(root), Path(out)
     exported = [export_run(run, out / run.root.relative_to(root), models)
                 for run in finished_runs(root, groups)]
     manifest = root / "manifest.json"
     if exported and manifest.is_file():
-        _copy(manifest, out / "manifest.json")
+        target = out / "manifest.json"
+        committed = read_json(target) if target.is_file() else {}
+        write_json_atomic(target, merged_manifest(committed, read_json(manifest)))
     return exported
 
 
-__all__ = ["RESULT_FILES", "export_run", "export_runs", "finished_runs"]
+__all__ = ["RESULT_FILES", "export_run", "export_runs", "finished_runs", "merged_manifest"]
