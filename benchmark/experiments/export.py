@@ -63,8 +63,8 @@ def export_run(run: RunPaths, target: Path | str, models: bool = False) -> RunPa
 
 def merged_manifest(committed: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     """One ``manifest.json`` for results exported on several days: the newest export's
-    keys, the runs of both (the newest wins for a run in both), and the union of their
-    seeds and experiments (what a report plans the missing runs from)."""
+    keys, the runs of both (the newest wins for a run in both), the union of their seeds
+    and experiments (what a report plans the missing runs from) and every invocation."""
     merged = {**committed, **new}
     runs = {**(committed.get("runs") or {}), **(new.get("runs") or {})}
     if runs:
@@ -73,6 +73,10 @@ def merged_manifest(committed: dict[str, Any], new: dict[str, Any]) -> dict[str,
         values = [*(committed.get(key) or []), *(new.get(key) or [])]
         if values:
             merged[key] = sorted(set(values), key=values.index)
+    earlier = committed.get("invocations") or []
+    invocations = [*earlier, *(i for i in new.get("invocations") or [] if i not in earlier)]
+    if invocations:
+        merged["invocations"] = invocations
     return merged
 
 
