@@ -357,6 +357,14 @@ def test_bench_report_keeps_the_best_evaluated_checkpoint(runs: dict[str, RunPat
     agent = load_agent(tmp_path / "agents" / "fig11" / "dqn")
     assert agent.info["timesteps"] == 150
     assert "fig11/dqn" in (tmp_path / "agents" / "README.md").read_text()
+    # the same results committed without their models: the agent kept from the full run
+    # stays, and is still listed, rather than being passed over or replaced
+    for checkpoint in run.checkpoints_dir.glob("*.zip"):
+        checkpoint.unlink()
+    kept_again = keep_agents(load_results(root), tmp_path / "agents")
+    assert kept_again[["agent", "decisions"]].values.tolist() == [["fig11/dqn", 150]]
+    assert load_agent(tmp_path / "agents" / "fig11" / "dqn").info["timesteps"] == 150
+    assert "fig11/dqn" in (tmp_path / "agents" / "README.md").read_text()
 
 
 def test_bench_play_plays_an_agent_in_its_own_game_by_default(

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from benchmark.experiments.runs import RunPaths
-from benchmark.matches.agents import export_agent
+from benchmark.experiments.runs import RunPaths, read_json
+from benchmark.matches.agents import AGENT_FILE, MODEL_FILE, export_agent
 from benchmark.reporting.results import Results
 from benchmark.reporting.tables import to_markdown
 from envs.files import write_atomic
@@ -47,23 +47,40 @@ def ranked_checkpoints(results: Results) -> pd.DataFrame:
     return merged[columns].reset_index(drop=True)
 
 
+def _kept(directory: Path) -> tuple[int, int] | None:
+    """``(seed, timesteps)`` of the agent already kept in ``directory``, if any."""
+    info = directory / AGENT_FILE
+    if not (info.is_file() and (directory / MODEL_FILE).is_file()):
+        return None
+    data = read_json(info)
+    return int(data["seed"]), int(data["timesteps"])
+
+
 def keep_agents(results: Results, out: Path | str) -> pd.DataFrame:
     """Export the best checkpoint of each (experiment, algo) under ``out`` as
-    ``<experiment>/<algo>/`` and write ``out/README.md`` listing them. Checkpoints no
-    longer on disk (results kept without their models) are passed over."""
+    ``<experiment>/<algo>/`` and write ``out/README.md`` listing them.
+
+    A checkpoint no longer on disk (results kept without their models) is passed over,
+    unless it is the agent already kept there: that one stays, so a report built from
+    committed results keeps the agents an earlier report exported from full runs."""
     out = Path(out)
     paths = {(r.experiment, r.algo, r.scenario, int(r.seed)): Path(r.path)
              for r in results.runs.itertuples()}
     rows = []
     for (experiment, algo), candidates in ranked_checkpoints(results).groupby(
             ["experiment", "algo"], sort=True):
+        directory = out / experiment / algo
+        already = _kept(directory)
         for row in candidates.itertuples():
             run = RunPaths(paths[(experiment, algo, row.scenario, int(row.seed))])
             if run.checkpoint(int(row.timesteps)).is_file():
+                target = export_agent(run, int(row.timesteps), directory)
+                break
+            if already == (int(row.seed), int(row.timesteps)):
+                target = directory
                 break
         else:
             continue
-        target = export_agent(run, int(row.timesteps), out / experiment / algo)
         rows.append({"agent": f"{experiment}/{algo}", "algo": algo,
                      "scenario": row.scenario, "seed": int(row.seed),
                      "decisions": int(row.timesteps), "win vs expert": row.win_vs_expert,
