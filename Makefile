@@ -66,7 +66,9 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_gs4 ablations.combined_postures_easy_first_n8_seq20
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
-# once it passes (bench check's metrics unchanged), record the new package set in the reference.
+# once it passes (bench check's metrics unchanged), record the new package set in the reference
+# of this CPU's vendor (reports/reference/smoke[.<vendor>].json; refresh the other vendor's
+# on such a machine with the same command).
 lock:
 	test -x $(TOOLS)/bin/uv || { $(PYTHON) -m venv $(TOOLS) && \
 		$(TOOLS)/bin/python -m pip install --quiet uv==$(UV_VERSION); }

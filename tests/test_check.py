@@ -21,6 +21,7 @@ from benchmark.regression.reference import (
     Moved,
     Reference,
     compare,
+    default_reference,
     load_reference,
     metric_kind,
     moved_table,
@@ -33,7 +34,8 @@ from benchmark.regression.reference import (
 pytestmark = pytest.mark.xdist_group("smoke")
 
 REPO = Path(__file__).resolve().parents[1]
-COMMITTED = REPO / "reports" / "reference" / "smoke.json"
+# this CPU vendor's reference, as bench check picks it
+COMMITTED = default_reference("smoke", REPO / "reports" / "reference")
 WIN = "fig11/dqn/fig9c/seed_0/final_win_rate/expert"
 HITS = "fig10/dqn/fig9a/seed_0/hits_blue"
 
@@ -198,6 +200,23 @@ def test_the_committed_reference_records_a_package_set_with_its_digest() -> None
     assert committed.packages, "bench check --update records the installed package set"
     assert committed.packages_sha256 == packages_digest(committed.packages)
     assert committed.packages["torch"] == "2.13.0+cpu"
+
+
+def test_each_cpu_vendor_may_have_its_own_reference(tmp_path: Path) -> None:
+    """bench check compares with <profile>.<vendor>.json where this CPU's vendor has one
+    (the same seed differs in its last bits between vendors), else with <profile>.json."""
+    (tmp_path / "smoke.json").write_text("{}")
+    assert default_reference("smoke", tmp_path, "AuthenticAMD") == tmp_path / "smoke.json"
+    (tmp_path / "smoke.AuthenticAMD.json").write_text("{}")
+    assert default_reference("smoke", tmp_path, "AuthenticAMD") == (
+        tmp_path / "smoke.AuthenticAMD.json")
+    assert default_reference("smoke", tmp_path, "GenuineIntel") == tmp_path / "smoke.json"
+    committed = REPO / "reports" / "reference"
+    assert default_reference("smoke", committed, "AuthenticAMD").name == "smoke.AuthenticAMD.json"
+    for vendor in ("GenuineIntel", "AuthenticAMD"):  # both record the same package set
+        reference = load_reference(default_reference("smoke", committed, vendor))
+        assert reference.packages_sha256 == load_reference(committed / "smoke.json").packages_sha256
+        assert set(reference.metrics) == set(load_reference(committed / "smoke.json").metrics)
 
 
 # -- reference file errors --------------------------------------------------------------------

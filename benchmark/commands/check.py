@@ -17,10 +17,10 @@ from benchmark.experiments.configs import ConfigError, load_profile
 from benchmark.experiments.machine import cpu_model, installed_packages, machine_description
 from benchmark.experiments.portable_kernels import PORTABLE_KERNELS
 from benchmark.regression.reference import (
-    REFERENCE_DIR,
     CheckError,
     Reference,
     compare,
+    default_reference,
     execute_experiments,
     load_reference,
     measure,
@@ -39,7 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "temporary folder, removed afterwards)")
     parser.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
     parser.add_argument("--reference", type=Path, default=None,
-                        help="reference file (default reports/reference/<profile>.json)")
+                        help="reference file (default reports/reference/"
+                             "<profile>.<CPU vendor>.json where this CPU's vendor has one, "
+                             "else <profile>.json)")
     parser.add_argument("--update", action="store_true",
                         help="write the measured values into the reference, keeping its "
                              "bands and reasons and appending to its history")
@@ -60,7 +62,7 @@ def _usage_problem(args: argparse.Namespace) -> str | None:
 def run(args: argparse.Namespace) -> int:
     console = Console(highlight=False, soft_wrap=True)  # whole lines, greppable in CI logs
     problem = _usage_problem(args)
-    reference_path = args.reference or REFERENCE_DIR / f"{args.profile}.json"
+    reference_path = args.reference or default_reference(args.profile)
     try:
         if problem is not None:
             raise CheckError(problem)
@@ -127,10 +129,11 @@ def _measure_in(runs_root: Path, profile: str, jobs: int, console: Any
 
 
 def _explain_machine(reference: Reference, console: Any) -> None:
-    """Name the CPUs when they differ: band 0 was measured on x86-64 with AVX2 or better."""
+    """Name the CPUs when they differ: band 0 holds on x86-64 CPUs with AVX2 of the
+    reference's vendor (:func:`~benchmark.regression.reference.default_reference`)."""
 
     here = cpu_model()
     there = reference.machine.get("cpu")
     if there != here:
         console.print(f"note: the reference was measured on {there}, this is {here}; "
-                      f"the bands hold on x86-64 CPUs with AVX2 (see the reasons)")
+                      f"the bands hold on x86-64 CPUs with AVX2 of one vendor (see the reasons)")

@@ -20,15 +20,26 @@ PROJECT = "tzsg3d"
 """The distribution name of this project, left out of the package set."""
 
 
-def cpu_model() -> str:
-    """The CPU's model name (``/proc/cpuinfo`` where there is one, else what Python knows)."""
+def _cpuinfo(field: str) -> str | None:
+    """The first ``field`` of ``/proc/cpuinfo``, None where there is none."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
+            if line.startswith(field):
                 return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return platform.processor() or platform.machine()
+    return None
+
+
+def cpu_model() -> str:
+    """The CPU's model name (``/proc/cpuinfo`` where there is one, else what Python knows)."""
+    return _cpuinfo("model name") or platform.processor() or platform.machine()
+
+
+def cpu_vendor() -> str:
+    """The CPU's vendor as ``cpuid`` names it (``GenuineIntel``, ``AuthenticAMD``), else
+    the machine type (``aarch64``, ...)."""
+    return _cpuinfo("vendor_id") or platform.machine()
 
 
 def _canonical(name: str) -> str:

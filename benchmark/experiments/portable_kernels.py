@@ -16,7 +16,11 @@ AVX2-only CPU (``ATEN_CPU_CAPABILITY=avx2``, ``MKL_ENABLE_INSTRUCTIONS=AVX2``,
 ``NPY_DISABLE_CPU_FEATURES``, ``NUMBA_CPU_NAME=haswell``) gave identical results, as did a
 second process, ``NUMBA_CPU_NAME=generic`` and ``OMP_NUM_THREADS=2``. Not covered: CPUs
 without AVX2 (``ATEN_CPU_CAPABILITY=default`` changed 48 of the 75, from the initial
-weights on) and non-x86 CPUs.
+weights on), non-x86 CPUs, and other vendors: on an AMD EPYC (Zen 4, AVX-512, 2026-12-20)
+the feed-forward runs still differ from the Xeon's, by the same bits under
+``NUMBA_CPU_NAME=generic``, under ``ATEN_CPU_CAPABILITY=avx2`` with
+``MKL_ENABLE_INSTRUCTIONS=AVX2`` and under ``OPENBLAS_CORETYPE=SkylakeX``, so ``bench check``
+keeps a reference per CPU vendor (:func:`benchmark.regression.reference.default_reference`).
 
 They cost speed, so ``bench`` leaves the libraries' defaults for training: 4000 decisions
 (`bench train ALGO --profile quick --set timesteps=4000`) took 1.38x the wall time for

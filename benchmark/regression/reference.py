@@ -36,7 +36,7 @@ from pydantic import Field, model_validator
 
 from benchmark.experiments.configs import ConfigError, validate_model
 from benchmark.experiments.execution import execute_planned
-from benchmark.experiments.machine import package_differences, packages_digest
+from benchmark.experiments.machine import cpu_vendor, package_differences, packages_digest
 from benchmark.experiments.planning import plan_runs
 from benchmark.experiments.portable_kernels import PORTABLE_KERNELS, portable_kernels
 from benchmark.experiments.runs import read_json, write_json_atomic
@@ -48,6 +48,18 @@ from envs.config_files import StrictModel
 EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
 """The experiments that train (Fig. 12 replays Fig. 10's runs and adds no metric)."""
 REFERENCE_DIR: Path = Path("reports") / "reference"
+
+
+def default_reference(profile: str, directory: Path = REFERENCE_DIR,
+                      vendor: str | None = None) -> Path:
+    """The reference ``bench check`` compares with: ``<profile>.<vendor>.json`` where this
+    CPU's vendor has one of its own, else ``<profile>.json``.
+
+    Under the portable kernel settings a seed gives the same bits on CPUs of one vendor,
+    but not across vendors: an AMD EPYC moved 9 of the smoke profile's 110 metrics
+    against the Intel Xeon that measured ``smoke.json`` (``AuthenticAMD`` has its own)."""
+    own = directory / f"{profile}.{vendor or cpu_vendor()}.json"
+    return own if own.is_file() else directory / f"{profile}.json"
 CONVERGENCE_OPPONENT: str = "expert"
 """Fig. 11's convergence episode is that of the wins against this opponent (as the report)."""
 RELATIVE_SLACK: float = 1e-9
