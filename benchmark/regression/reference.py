@@ -48,18 +48,6 @@ from envs.config_files import StrictModel
 EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
 """The experiments that train (Fig. 12 replays Fig. 10's runs and adds no metric)."""
 REFERENCE_DIR: Path = Path("reports") / "reference"
-
-
-def default_reference(profile: str, directory: Path = REFERENCE_DIR,
-                      vendor: str | None = None) -> Path:
-    """The reference ``bench check`` compares with: ``<profile>.<vendor>.json`` where this
-    CPU's vendor has one of its own, else ``<profile>.json``.
-
-    Under the portable kernel settings a seed gives the same bits on CPUs of one vendor,
-    but not across vendors: an AMD EPYC moved 9 of the smoke profile's 110 metrics
-    against the Intel Xeon that measured ``smoke.json`` (``AuthenticAMD`` has its own)."""
-    own = directory / f"{profile}.{vendor or cpu_vendor()}.json"
-    return own if own.is_file() else directory / f"{profile}.json"
 CONVERGENCE_OPPONENT: str = "expert"
 """Fig. 11's convergence episode is that of the wins against this opponent (as the report)."""
 RELATIVE_SLACK: float = 1e-9
@@ -75,10 +63,24 @@ _MEASURED_REASON = (
     "identical episodes, evaluations and weights. Without the two settings oneMKL's and "
     "oneDNN's AVX2 kernels changed 30 of 75 stored results (hits_blue 80 -> 69, a "
     "convergence episode 35 -> NaN). Not covered: CPUs without AVX2 "
-    "(ATEN_CPU_CAPABILITY=default changed 48 of 75) and non-x86 CPUs."
+    "(ATEN_CPU_CAPABILITY=default changed 48 of 75), non-x86 CPUs, and other CPU vendors "
+    "(an AMD EPYC moved 9 of 110 metrics under every setting tried): each vendor has its "
+    "own reference (default_reference)."
 )
 METRIC_KINDS: tuple[str, ...] = ("final_win_rate", "final_normalised_return",
                                  "convergence_episode", "hits_red", "hits_blue", "episodes")
+
+
+def default_reference(profile: str, directory: Path = REFERENCE_DIR,
+                      vendor: str | None = None) -> Path:
+    """The reference ``bench check`` compares with: ``<profile>.<vendor>.json`` where this
+    CPU's vendor has one of its own, else ``<profile>.json``.
+
+    Under the portable kernel settings a seed gives the same bits on CPUs of one vendor,
+    but not across vendors: an AMD EPYC moved 9 of the smoke profile's 110 metrics
+    against the Intel Xeon that measured ``smoke.json`` (``AuthenticAMD`` has its own)."""
+    own = directory / f"{profile}.{vendor or cpu_vendor()}.json"
+    return own if own.is_file() else directory / f"{profile}.json"
 
 
 class CheckError(ValueError):

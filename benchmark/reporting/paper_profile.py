@@ -45,9 +45,9 @@ def finished_runs(root: Path, experiments: Sequence[str] = PAPER_EXPERIMENTS,
 
 
 def final_scores(root: Path, finished: Sequence[PlannedRun]) -> pd.DataFrame:
-    """Per (experiment, algo, scenario, opponent): seeds, decisions, checkpoints and the
+    """Per (experiment, algo, scenario, opponent): seeds, decisions, checkpoints, the
     final win rate (``stats.final_win_rate`` per seed) as a Student-t 95 % interval over
-    the finished seeds."""
+    the finished seeds, the best checkpoint's, and a run's training and evaluation minutes."""
     results = load_results(root)
     evaluations = results.evaluations
     if evaluations.empty or not finished:
