@@ -230,7 +230,8 @@ variants:
   # the learning rate a tenth of Table 3's (smaller steps between checkpoints), and four
   # gradient steps per step of the 8-env vector (one per 8 decisions instead of 32, half the
   # one-env replay ratio). The recurrent algorithms are not in this round: at the one-env
-  # replay ratio a 300,000-decision run costs about 2 core-hours each (reports/perf.md).
+  # replay ratio a 300,000-decision run costs over an hour each (round 6's recurrent
+  # gradient steps took about 2.8 s; 1,500 of them).
   combined_postures_easy_first_n8_lr_tenth:
     description: combined_postures_easy_first_n8 with the learning rate a tenth of Table 3's (Double DQN, 0.0001)
     algorithms: [ddqn]
@@ -260,7 +261,7 @@ variants:
   # `straight`, 187 gradient steps in 300,000 decisions at 8 envs). The one-env frequency of
   # Table 3's gradient step (one per 200 decisions) on sequences of 20 decisions instead of
   # 100: 8x the gradient steps of round 6 for 1.6x its replayed decisions, since at the
-  # one-env replay ratio a run costs about 2 core-hours. LSTM-DQN-HER only (the paper's
+  # one-env replay ratio a run costs over an hour. LSTM-DQN-HER only (the paper's
   # method), to 150,000 decisions (epsilon's decay over the same first 15,000), compared
   # with round 6's runs cut to the same 150,000. LSTM-DQN was added while the first
   # LSTM-DQN-HER run was training, before any result of it was seen (every algorithm of
@@ -283,7 +284,8 @@ variants:
   # all at 150,000 decisions against round 6 cut to the same budget, intervals above 0) and
   # before it ran: the same training carried on to the paper's 300,000 decisions (epsilon's
   # decay over the same first 15,000), compared with round 6 at equal decisions.
-  # LSTM-DQN-HER runs first; LSTM-DQN's runs follow as time allows.
+  # LSTM-DQN-HER runs first; LSTM-DQN's runs follow as time allows (one of three ran; the
+  # other two were stopped to free the machine for the test suite).
   combined_postures_easy_first_n8_seq20_long:
     description: combined_postures_easy_first_n8_seq20 carried on to 300,000 decisions
     algorithms: [lstm_dqn, lstm_dqn_her]
