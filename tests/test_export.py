@@ -105,18 +105,15 @@ def test_an_export_into_committed_results_keeps_their_manifest_runs(tmp_path: Pa
     source, out = tmp_path / "runs", tmp_path / "results"
     committed = {"profile": "ablation", "seeds": [0, 1], "experiments": ["ablations"],
                  "started_utc": "day 1", "invocations": [{"day": 1}],
-                 "runs": {"a seed 0": {"timesteps": 1},
-                                                  "b seed 0": {"timesteps": 1}}}
+                 "runs": {"a seed 0": {"timesteps": 1}, "b seed 0": {"timesteps": 1}}}
     new = {"profile": "ablation", "seeds": [1, 2], "experiments": ["ablations"],
            "started_utc": "day 2", "invocations": [{"day": 1}, {"day": 2}],
-           "runs": {"b seed 0": {"timesteps": 2},
-                                            "c seed 0": {"timesteps": 2}}}
+           "runs": {"b seed 0": {"timesteps": 2}, "c seed 0": {"timesteps": 2}}}
     assert merged_manifest(committed, new) == {
         "profile": "ablation", "seeds": [0, 1, 2], "experiments": ["ablations"],
         "started_utc": "day 2", "invocations": [{"day": 1}, {"day": 2}],
-        "runs": {"a seed 0": {"timesteps": 1},
-                                         "b seed 0": {"timesteps": 2},
-                                         "c seed 0": {"timesteps": 2}}}
+        "runs": {"a seed 0": {"timesteps": 1}, "b seed 0": {"timesteps": 2},
+                 "c seed 0": {"timesteps": 2}}}
     run = RunPaths(source / "fig11" / "dqn" / "fig9c" / "seed_0")
     run.eval_dir.mkdir(parents=True)
     for marker in (run.train_done, run.eval_done):

@@ -19,7 +19,6 @@ from benchmark.experiments.configs import ConfigError
 from benchmark.experiments.planning import PlannedRun, plan_runs
 from benchmark.reporting import stats
 from benchmark.reporting.ablations import percent_interval, t_interval
-from benchmark.reporting.report_file import marked_section, update_section
 from benchmark.reporting.results import ALGOS, KEYS, display_name, load_results
 from benchmark.reporting.tables import to_markdown
 
@@ -126,19 +125,10 @@ def paper_profile_lines(root: Path, shown_as: str,
     return lines
 
 
-def paper_profile_section(root: Path, shown_as: str) -> str:
-    """The section as REPORT.md holds it, between its markers."""
-    return marked_section(SECTION_KEY, "\n".join(paper_profile_lines(root, shown_as)))
+def paper_profile_body(root: Path, shown_as: str) -> str:
+    """The section's Markdown, as REPORT.md holds it between the ``SECTION_KEY`` markers."""
+    return "\n".join(paper_profile_lines(root, shown_as))
 
 
-def update_paper_profile_section(report: Path, root: Path) -> Path:
-    """Rewrite only REPORT.md's section on the paper profile (the rest is left as it is;
-    a report without the section gets it appended)."""
-    return update_section(report, SECTION_KEY,
-                          "\n".join(paper_profile_lines(root, root.as_posix())),
-                          title="Reproduction of Figs. 10–12: LSTM-DQN-HER in 3-D air combat")
-
-
-__all__ = ["PAPER_EXPERIMENTS", "PAPER_PROFILE", "final_scores", "finished_runs",
-           "paper_profile_lines", "paper_profile_section", "run_bytes",
-           "update_paper_profile_section"]
+__all__ = ["PAPER_EXPERIMENTS", "PAPER_PROFILE", "SECTION_KEY", "final_scores",
+           "finished_runs", "paper_profile_body", "paper_profile_lines", "run_bytes"]

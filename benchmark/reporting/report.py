@@ -26,10 +26,8 @@ from benchmark.reporting import stats
 from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.reporting.kept_agents import keep_agents
-from benchmark.reporting.paper_profile import (
-    paper_profile_section,
-    update_paper_profile_section,
-)
+from benchmark.reporting.paper_profile import SECTION_KEY, paper_profile_body
+from benchmark.reporting.report_file import marked_section, update_section
 from benchmark.reporting.results import (
     ALGOS,
     Results,
@@ -48,6 +46,8 @@ from benchmark.reporting.tables import (
 )
 from envs.files import write_atomic
 
+TITLE = "Reproduction of Figs. 10–12: LSTM-DQN-HER in 3-D air combat"
+"""REPORT.md's first heading."""
 FIG11_FILES: dict[str, str] = {algo: f"fig11{letter}.png" for algo, letter in zip(
     ALGOS, "abcde", strict=True)}
 AGREEMENT_RULE = ('"agrees" is "yes" when the paper\'s value lies inside our 95 % bootstrap '
@@ -316,12 +316,13 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
                         (aggregate, "aggregate_iqm")):
         write_table(frame, tables, name)
 
-    lines = ["# Reproduction of Figs. 10–12: LSTM-DQN-HER in 3-D air combat", "",
+    lines = [f"# {TITLE}", "",
              "Figures, tables and the comparison below are computed from the stored runs "
              f"under {_roots_text(roots)} by `bench report`; nothing here is retrained.", ""]
     lines += _manifest_lines(results, roots, out)
-    paper_root = Path(paper_runs) if paper_runs is not None else out / "paper_runs"
-    lines += [paper_profile_section(paper_root, paper_root.as_posix()), ""]
+    paper_root = _paper_root(out, paper_runs)
+    lines += [marked_section(SECTION_KEY, paper_profile_body(paper_root, paper_root.as_posix())),
+              ""]
 
     lines += ["## The paper's claims beside ours", "", AGREEMENT_RULE, "",
               "Win rates are the final win rate (mean over the last "
@@ -412,8 +413,14 @@ def build_paper_profile(out: Path | str, paper_runs: Path | str | None = None) -
     (``paper_runs``, default ``<out>/paper_runs``), leaving the rest of REPORT.md as it is:
     a shard committed on a machine without the other runs still updates the count."""
     out = Path(out)
-    root = Path(paper_runs) if paper_runs is not None else out / "paper_runs"
-    return update_paper_profile_section(out / "REPORT.md", root)
+    root = _paper_root(out, paper_runs)
+    return update_section(out / "REPORT.md", SECTION_KEY,
+                          paper_profile_body(root, root.as_posix()), title=TITLE)
+
+
+def _paper_root(out: Path, paper_runs: Path | str | None) -> Path:
+    """Where the paper profile's committed runs are: ``paper_runs``, else ``<out>/paper_runs``."""
+    return Path(paper_runs) if paper_runs is not None else out / "paper_runs"
 
 
 def _or_missing(frame: pd.DataFrame) -> str:
