@@ -44,10 +44,13 @@ test: check-lock $(STAMP)
 # Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
 ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
 
-# The paper's experiments at the `quick` profile (about 26 minutes on 2 cores; resumable:
-# re-running skips finished runs), then the expert match-ups and the performance figures.
+# The paper's experiments under the default reading at the `medium` profile, the
+# paper-literal reading beside them (resumable: re-running skips finished runs), the report
+# (with the ablations' committed runs), then the expert match-ups and the performance figures.
 reproduce: check-lock $(STAMP)
-	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile quick --jobs 2 --out reports
+	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile medium --jobs 2 --no-report
+	$(VENV)/bin/bench reproduce fig10 fig11 --profile medium --reading paper --jobs 2 --no-report
+	$(VENV)/bin/bench report --runs runs reports/ablation_runs --out reports
 	$(VENV)/bin/bench perf reproduce --runs runs --markdown reports/perf.md
 	$(VENV)/bin/bench play --report reports/experts.md --rounds 100 --seed 0
 	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md
@@ -64,6 +67,8 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_rounds_7_8.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_lr_tenth \
 		ablations.combined_postures_easy_first_n8_gs4 ablations.combined_postures_easy_first_n8_seq20
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_9.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_seq20_long
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference

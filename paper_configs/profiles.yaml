@@ -1,6 +1,7 @@
 # Budgets of `bench reproduce --profile NAME`. A profile scales how long each run trains,
-# how many seeds run and how many rounds each checkpoint plays; it never changes an
-# algorithm (those are in hyperparams.yaml). `timesteps: null` keeps the experiment's own.
+# how many seeds run, how many rounds each checkpoint plays and (`checkpoint_every`) how
+# often a checkpoint is written; it never changes an algorithm (hyperparams.yaml) or a
+# reading (readings.yaml). `timesteps: null` keeps the experiment's own.
 
 smoke:
   description: every stage of the pipeline, for CI (about 5 minutes on 2 cores)
@@ -8,10 +9,21 @@ smoke:
   seeds: [0]
   evaluation_rounds: 100
 quick:
+  # Under the default reading its curricula reach the figure's own posture only at 25,000
+  # decisions, after this budget: its runs never train from the posture they are scored on.
   description: enough decisions for the curves to move (at most 60 minutes on 2 cores)
   timesteps: 20000
   seeds: [0, 1, 2]
   evaluation_rounds: 100
+medium:
+  description: >-
+    the figures under the default reading at a budget 2 cores reach (about 40 minutes):
+    50,000 decisions (its curricula reach the figure's own posture and the mixture of
+    opponents at 25,000), a checkpoint every 5,000 decisions
+  timesteps: 50000
+  seeds: [0, 1, 2]
+  evaluation_rounds: 100
+  checkpoint_every: 5000
 ablation:
   description: the ablations' own budget (50,000 decisions per run), 3 seeds (about 2.5 h on 2 cores)
   timesteps: null

@@ -60,7 +60,8 @@ def _train(root: Path, algo: str) -> RunPaths:
     experiment = load_experiment("fig11")
     assert isinstance(experiment, Experiment)
     config = resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
-                         load_hyperparams(), parse_overrides([*TINY, *NETWORKS[algo]]))
+                         load_hyperparams(), parse_overrides([*TINY, *NETWORKS[algo]]),
+                         reading="paper")
     paths = RunPaths.of_config(root, config)
     train_run(config, paths)
     return paths
@@ -377,7 +378,7 @@ def test_bench_play_plays_an_agent_in_its_own_game_by_default(
                                  "aircraft.energy.enabled=true",
                                  "scenario.randomize={enabled: true, position_m: 500.0}"])
     config = resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"),
-                         load_hyperparams(), overrides)
+                         load_hyperparams(), overrides, reading="paper")
     run = RunPaths.of_config(tmp_path / "runs", config)
     train_run(config, run)
     agent = export_agent(run, STEPS, tmp_path / "agent")

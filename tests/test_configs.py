@@ -53,7 +53,7 @@ def test_shipped_configs_load() -> None:
     assert fig11.checkpoint_every == 1000 and fig11.evaluation.rounds == 100
     assert set(fig11.evaluation.opponents) == {"expert", "pursuit", "evade", "straight", "random"}
     assert isinstance(fig12, DerivedExperiment) and fig12.uses.experiment == "fig10"
-    assert set(load_profiles()) == {"smoke", "quick", "ablation", "paper"}
+    assert set(load_profiles()) == {"smoke", "quick", "medium", "ablation", "paper"}
     claims = load_paper_results()
     assert claims.win_rate_vs_expert["lstm_dqn_her"] == pytest.approx(0.60)
     assert claims.convergence_episode.fig10["fig9a"]["lstm_dqn"] == 700
@@ -75,7 +75,7 @@ def test_profile_changes_budgets_only() -> None:
     assert isinstance(experiment, Experiment)
     configs = {
         name: resolve_run(experiment, "lstm_dqn_her", "fig9c", 0, name, load_profile(name),
-                          hyperparams)
+                          hyperparams, reading="paper")
         for name in ("smoke", "quick", "paper")
     }
     budget_keys = {"profile", "timesteps", "evaluation"}
@@ -96,7 +96,7 @@ def test_overrides_reach_hyperparameters_and_run_keys() -> None:
     overrides = parse_overrides(["learning_rate=5e-4", "minimax=true", "timesteps=3000",
                                  "evaluation.rounds=10", "policy_kwargs.net_arch=[32, 32]"])
     config = resolve_run(experiment, "dqn", "fig9c", 3, "smoke", load_profile("smoke"),
-                         hyperparams, overrides)
+                         hyperparams, overrides, reading="paper")
     assert config.hyperparams["learning_rate"] == 5e-4
     assert config.minimax is True and config.timesteps == 3000
     assert config.evaluation.rounds == 10
@@ -108,12 +108,12 @@ def test_unknown_hyperparameter_override_names_allowed_ones() -> None:
     assert isinstance(experiment, Experiment)
     with pytest.raises(ConfigError, match=r"learning_rat.*allowed: .*learning_rate"):
         resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"), hyperparams,
-                    parse_overrides(["learning_rat=0.1"]))
+                    parse_overrides(["learning_rat=0.1"]), reading="paper")
     with pytest.raises(ConfigError, match="KEY=VALUE"):
         parse_overrides(["learning_rate"])
     with pytest.raises(ConfigError, match="timesteps: expected a positive integer"):
         resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"), hyperparams,
-                    parse_overrides(["timesteps=-5"]))
+                    parse_overrides(["timesteps=-5"]), reading="paper")
 
 
 def test_ill_typed_overrides_fail_in_one_line_before_training(
@@ -129,7 +129,7 @@ def test_ill_typed_overrides_fail_in_one_line_before_training(
         for algo in ("dqn", "lstm_dqn_her"):
             with pytest.raises(ConfigError, match=pattern):
                 resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
-                            hyperparams, parse_overrides([text]))
+                            hyperparams, parse_overrides([text]), reading="paper")
     runs = tmp_path / "runs"
     assert main(["train", "dqn", "--profile", "smoke", "--runs", str(runs),
                  "--set", "learning_rate=abc"]) == 2
@@ -176,7 +176,7 @@ def test_missing_files_and_names(tmp_path: Path) -> None:
                        match=r"no experiment named 'fig99'; available: ablations, fig10"):
         load_experiment("fig99")
     with pytest.raises(ConfigError,
-                       match="unknown profile; allowed: smoke, quick, ablation, paper"):
+                       match="unknown profile; allowed: smoke, quick, medium, ablation, paper"):
         load_profile("huge")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_paper_results(_write(tmp_path, "broken.yaml", "win_rate_vs_expert: [1,"))

@@ -41,7 +41,7 @@ def runs_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     assert isinstance(experiment, Experiment)
     for seed in (0, 1):
         config = resolve_run(experiment, "dqn", "fig9c", seed, "smoke", load_profile("smoke"),
-                             load_hyperparams(), parse_overrides(TINY))
+                             load_hyperparams(), parse_overrides(TINY), reading="paper")
         run = RunPaths.of_config(root, config)
         train_run(config, run)
         evaluate_run(run, ["expert", "straight"], rounds=3)

@@ -37,7 +37,7 @@ LITERAL = {"scenario.weapon_zone.active": "literal"}
 def resolve_run(scenario: str = "fig9c", overrides: dict | None = None) -> RunConfig:
     experiment = load_experiment("fig11")
     return _resolve_run(experiment, "dqn", scenario, 0, "smoke", load_profile("smoke"),
-                        load_hyperparams(), overrides)
+                        load_hyperparams(), overrides, reading="paper")
 
 
 def _copied_configs(tmp_path: Path, edit: tuple[str, str] | None = None) -> Path:
@@ -99,7 +99,7 @@ def test_a_scenario_path_works_where_a_name_does(tmp_path: Path) -> None:
         shutil.copy(source / name, mine / name)
     args = argparse.Namespace(algo="dqn", scenario=str(mine / "fig9c.yaml"), seed=0,
                               profile="smoke", experiment=None, overrides=[], params=None,
-                              runs=tmp_path / "runs")
+                              runs=tmp_path / "runs", reading="paper")
     config, paths = resolve_from_args(args)
     assert paths.root == tmp_path / "runs" / "fig11" / "dqn" / "fig9c" / "seed_0"
     assert config == resolve_run()  # the same rules: the same run

@@ -27,7 +27,7 @@ def _store(run: PlannedRun, wins: list[int], finished: bool = True) -> None:
 
 
 def test_the_section_counts_finished_runs_and_scores_their_final_window(tmp_path: Path) -> None:
-    planned = plan_runs(["fig10"], "paper", None, tmp_path)
+    planned = plan_runs(["fig10"], "paper", None, tmp_path, reading="paper")
     ddqn = sorted((r for r in planned if r.config.algo == "ddqn" and r.config.scenario == "fig9a"),
                   key=lambda r: r.config.seed)
     # ten checkpoints: the final window is the last two
@@ -68,7 +68,7 @@ def test_bench_report_only_paper_rewrites_that_section_alone(tmp_path: Path) -> 
     first = report.read_text()
     assert first.startswith("# Reproduction\n\nThe quick profile's figures.\n")
     assert "**0 of the 75 runs**" in first
-    planned = plan_runs(["fig10", "fig11"], "paper", None, out / "paper_runs")
+    planned = plan_runs(["fig10", "fig11"], "paper", None, out / "paper_runs", reading="paper")
     _store(planned[0], [10, 20])
     assert main(["report", "--out", str(out), "--only", "paper"]) == 0
     second = report.read_text()

@@ -37,7 +37,7 @@ pytestmark = [pytest.mark.xdist_group("ray"), pytest.mark.slow]
 
 # The same short reproduction for both executors: fig11's five algorithms, one seed, with
 # gradient steps after learning starts at 1000 decisions.
-REPRODUCE = ["reproduce", "fig11", "--profile", "smoke", "--seeds", "0",
+REPRODUCE = ["reproduce", "fig11", "--profile", "smoke", "--reading", "paper", "--seeds", "0",
              "--set", "timesteps=1400", "--jobs", "2", "--no-report"]
 RAY_PORT_FLAGS = ("--port", "--node-manager-port", "--object-manager-port",
                   "--ray-client-server-port", "--dashboard-agent-listen-port",
@@ -196,7 +196,8 @@ def test_second_ray_invocation_skips_finished_runs(
 def test_progress_reaches_the_driver_and_a_failed_run_does_not_stop_the_others(
     ray_address: str, tmp_path: Path
 ) -> None:
-    planned = plan_runs(["fig11"], "smoke", [0], tmp_path / "runs", {"timesteps": 1000})
+    planned = plan_runs(["fig11"], "smoke", [0], tmp_path / "runs", {"timesteps": 1000},
+                        reading="paper")
     good = next(run for run in planned if run.config.algo == "dqn")
     bad = PlannedRun(good.config.model_copy(update={"algo": "no_such_algo"}),
                      RunPaths.of(tmp_path / "runs", "fig11", "no_such_algo", "fig9c", 0))

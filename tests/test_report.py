@@ -332,13 +332,16 @@ def test_command_line(runs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     _fake_trajectories(monkeypatch, calls)
     seen: list = []
     monkeypatch.setattr(report_command, "build_report",
-                        lambda runs_root, out, paper_runs=None:
-                        seen.append((runs_root, out)) or out / "REPORT.md")
+                        lambda runs_root, out, paper_runs=None, reading=None:
+                        seen.append((runs_root, out, reading)) or out / "REPORT.md")
     parser = argparse.ArgumentParser()
     report_command.add_arguments(parser)
     args = parser.parse_args(["--runs", str(runs), "--out", str(tmp_path)])
     assert report_command.run(args) == 0
-    assert seen == [([runs], tmp_path)]
+    assert seen == [([runs], tmp_path, None)]
+    args = parser.parse_args(["--runs", str(runs), "--out", str(tmp_path), "--reading", "paper"])
+    assert report_command.run(args) == 0
+    assert seen[-1] == ([runs], tmp_path, "paper")
     assert "REPORT.md" in capsys.readouterr().out
     defaults = parser.parse_args([])
     assert (defaults.runs, defaults.out) == ([Path("runs")], Path("reports"))

@@ -58,7 +58,8 @@ def smoke(smoke_check: tuple[Path, str], tmp_path_factory: pytest.TempPathFactor
     runs, out = root / "runs", root / "reports"
     shutil.copytree(smoke_check[0], runs)
     done = subprocess.run(
-        _bench("reproduce", "fig10", "fig11", "fig12", "--profile", "smoke", "--jobs", "2",
+        _bench("reproduce", "fig10", "fig11", "fig12", "--profile", "smoke", "--reading", "paper",
+               "--jobs", "2",
                "--runs", str(runs), "--out", str(out)),
         capture_output=True, text=True, timeout=900, env=PORTABLE_ENV)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
@@ -109,7 +110,8 @@ def test_rerun_skips_finished_runs(smoke: tuple[Path, Path, str]) -> None:
     runs, out, _ = smoke
     stamps = {p: p.stat().st_mtime_ns for p in runs.glob("*/*/*/seed_*/eval/*.json")}
     done = subprocess.run(
-        _bench("reproduce", "fig11", "--profile", "smoke", "--runs", str(runs), "--out",
+        _bench("reproduce", "fig11", "--profile", "smoke", "--reading", "paper", "--runs",
+               str(runs), "--out",
                str(out), "--no-report"), capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "5 runs (5 already finished)" in done.stdout
@@ -120,7 +122,8 @@ def test_killed_reproduce_resumes_to_the_same_results(
     smoke: tuple[Path, Path, str], tmp_path: Path
 ) -> None:
     runs = tmp_path / "runs"
-    command = _bench("reproduce", "fig11", "--profile", "smoke", "--jobs", "2", "--runs",
+    command = _bench("reproduce", "fig11", "--profile", "smoke", "--reading", "paper",
+                     "--jobs", "2", "--runs",
                      str(runs), "--no-report")
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                start_new_session=True, env=PORTABLE_ENV)
@@ -152,7 +155,7 @@ def test_killed_reproduce_resumes_to_the_same_results(
 
 def test_stored_run_with_another_config_is_refused(smoke: tuple[Path, Path, str]) -> None:
     with pytest.raises(ConfigError, match=r"different config \(differs in: .*hyperparams"):
-        plan_runs(["fig11"], "smoke", [0], smoke[0], {"learning_rate": 0.5})
+        plan_runs(["fig11"], "smoke", [0], smoke[0], {"learning_rate": 0.5}, reading="paper")
 
 
 def test_a_flipped_game_rule_trains_beside_the_old_runs_and_the_report_never_mixes(
@@ -165,7 +168,8 @@ def test_a_flipped_game_rule_trains_beside_the_old_runs_and_the_report_never_mix
     shutil.copytree(runs, mine)
     small = ["--set", "timesteps=600", "--set", "evaluation.rounds=4", "--no-report"]
     flip = ["--set", "scenario.weapon_zone.active=literal"]
-    done = subprocess.run(_bench("reproduce", "fig11", "--profile", "smoke", "--runs",
+    done = subprocess.run(_bench("reproduce", "fig11", "--profile", "smoke", "--reading", "paper",
+                                 "--runs",
                                  str(mine), *small, *flip),
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
@@ -181,7 +185,8 @@ def test_a_flipped_game_rule_trains_beside_the_old_runs_and_the_report_never_mix
     shutil.copytree(Path(__file__).resolve().parents[1] / "paper_configs", configs)
     rules = configs / "scenarios" / "_game_rules.yaml"
     rules.write_text(rules.read_text().replace("active: calibrated", "active: literal", 1))
-    done = subprocess.run(_bench("reproduce", "fig11", "--profile", "smoke", "--runs",
+    done = subprocess.run(_bench("reproduce", "fig11", "--profile", "smoke", "--reading", "paper",
+                                 "--runs",
                                  str(mine), *small),
                           capture_output=True, text=True, timeout=600,
                           env={**os.environ, "TZSG3D_CONFIG_DIR": str(configs)})

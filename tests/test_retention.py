@@ -34,7 +34,7 @@ def _run(root: Path, algo: str, keep: str) -> RunPaths:
     assert isinstance(experiment, Experiment)
     overrides = parse_overrides([*TINY, *NETWORKS[algo], f"keep_checkpoints={keep}"])
     config = resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
-                         load_hyperparams(), overrides)
+                         load_hyperparams(), overrides, reading="paper")
     paths = RunPaths.of_config(root, config)
     train_run(config, paths)
     evaluate_run(paths)
@@ -66,7 +66,7 @@ def test_retention_is_not_a_difference_between_configs(tmp_path: Path) -> None:
     assert isinstance(experiment, Experiment)
     overrides = parse_overrides([*TINY, *NETWORKS["dqn"], "keep_checkpoints=best_and_last"])
     config = resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"),
-                         load_hyperparams(), overrides)
+                         load_hyperparams(), overrides, reading="paper")
     check_stored_config(config, kept)
     assert load_profile("paper").keep_checkpoints == "best_and_last"
     assert load_profile("quick").keep_checkpoints == "all"

@@ -35,7 +35,8 @@ def _config(algo: str = "dqn", extra: list[str] | None = None) -> dict[str, Any]
         "lstm_hidden_size=16", "fc_before=[16]", "fc_after=[16]", "sequence_length=10",
         "train_freq=50"]
     return resolve_run(experiment, algo, "fig9c", 0, "smoke", load_profile("smoke"),
-                       load_hyperparams(), parse_overrides([*overrides, *(extra or [])]))
+                       load_hyperparams(), parse_overrides([*overrides, *(extra or [])]),
+                       reading="paper")
 
 
 @pytest.fixture(scope="module")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import gymnasium as gym
@@ -159,3 +160,18 @@ def test_write_fig12_writes_both_files_and_skips_missing_scenarios(runs_root: Pa
     assert not (out / "figures" / "fig12b.png").exists()
 
     assert trajectories.write_fig12(tmp_path / "no_runs", tmp_path / "empty") == []
+
+
+def test_fig12_flies_the_runs_of_the_reading_asked_for(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Under the default reading Fig. 12 looks for the runs labelled by that reading's rules
+    (``fig9a-<digest>``), under the paper's for ``fig9a`` itself."""
+    asked: list[str] = []
+    monkeypatch.setattr(trajectories, "_fig12_runs",
+                        lambda root, experiment, algo, label: asked.append(label) or [])
+    assert trajectories.write_fig12(tmp_path, tmp_path / "out", "default") == []
+    assert trajectories.write_fig12(tmp_path, tmp_path / "out") == []
+    digest = r"-[0-9a-f]{8}"
+    assert [a.split("-")[0] for a in asked] == ["fig9a", "fig9b"] * 2
+    assert all(re.fullmatch(rf"fig9[ab]{digest}", a) for a in asked[:2])
+    assert asked[2:] == ["fig9a", "fig9b"]

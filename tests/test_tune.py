@@ -181,7 +181,8 @@ def test_best_writes_a_params_file_that_train_and_reproduce_apply(
     assert tuned.params == study.best_trial.user_attrs["overrides"]
     assert isinstance(tuned.params["policy_kwargs.net_arch"], list)
 
-    trained = _run(_bench("train", "dqn", "--profile", "smoke", "--params", str(out),
+    trained = _run(_bench("train", "dqn", "--profile", "smoke", "--reading", "paper",
+                          "--params", str(out),
                           "--set", "timesteps=200", "--set", "gamma=0.5",
                           "--runs", str(tmp_path / "runs")))
     assert trained.returncode == 0, trained.stdout + trained.stderr
@@ -192,7 +193,7 @@ def test_best_writes_a_params_file_that_train_and_reproduce_apply(
     assert config["hyperparams"]["gamma"] == 0.5  # --set wins over the file
 
     planned = plan_runs(["fig11"], "smoke", [0], tmp_path / "planned",
-                        params=overrides_by_algorithm([out]))
+                        params=overrides_by_algorithm([out]), reading="paper")
     by_algo = {run.config.algo: run.config.hyperparams for run in planned}
     assert by_algo["dqn"]["learning_rate"] == tuned.params["learning_rate"]
     assert by_algo["ddqn"]["learning_rate"] == 0.001  # other algorithms keep Table 3
@@ -319,7 +320,8 @@ def test_a_pruned_trial_stops_training_at_the_checkpoint_it_was_pruned(
 def test_the_median_pruner_waits_until_learning_starts() -> None:
     experiment = load_experiment("fig11")
     config = resolve_run(experiment, "dqn", "fig9c", 0, "quick", load_profile("quick"),
-                         load_hyperparams(), {"timesteps": 20000, "learning_starts": 1000})
+                         load_hyperparams(), {"timesteps": 20000, "learning_starts": 1000},
+                         reading="paper")
     assert config.checkpoint_every == 1000
     assert tune.warmup_steps(config) == 1
     assert tune.checkpoints_per_seed(config) == 20

@@ -81,10 +81,11 @@ def test_command_line_overrides_win_over_the_variant() -> None:
 def test_a_run_without_variant_stores_the_config_it_always_did() -> None:
     experiment = load_experiment("fig11")
     config = resolve_run(experiment, "dqn", "fig9c", 0, "quick", load_profile("quick"),
-                         load_hyperparams())
+                         load_hyperparams(), reading="paper")
     stored = config.as_json()
     assert "variant" not in stored and "opponent_curriculum" not in stored
-    assert config.group == "fig11"
+    assert "reading" not in stored and config.reading_name == "paper"
+    assert config.group == "fig11" and config.scenario == "fig9c"
 
 
 def test_curriculum_is_checked() -> None:

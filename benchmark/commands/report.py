@@ -19,6 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ablations: write only ablations.md, its table and the kept "
                              "agents of its runs, leaving REPORT.md as it is; paper: rewrite "
                              "only REPORT.md's section on the paper profile's committed runs")
+    parser.add_argument("--reading", default=None, metavar="NAME",
+                        help="the reading of paper_configs/readings.yaml whose runs the "
+                             "figures and tables show; default: fig10.yaml's own when its "
+                             "runs are stored, else the one stored")
     parser.add_argument("--paper-runs", type=Path, default=None, metavar="DIR",
                         help="the paper profile's committed runs that REPORT.md counts "
                              "(default OUT/paper_runs)")
@@ -37,6 +41,6 @@ def run(args: argparse.Namespace) -> int:
         path = build_paper_profile(args.out, args.paper_runs)
         print(f"wrote {path}")
         return 0
-    path = build_report(args.runs, args.out, paper_runs=args.paper_runs)
+    path = build_report(args.runs, args.out, paper_runs=args.paper_runs, reading=args.reading)
     print(f"wrote {path}")
     return 0

@@ -52,6 +52,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", type=Path, action="append", default=[], metavar="FILE",
                         help="tuned values of one algorithm (bench tune --best), applied to "
                              "its runs; repeatable, one file per algorithm; --set wins")
+    parser.add_argument("--reading", default=None, metavar="NAME",
+                        help="train under this reading of paper_configs/readings.yaml "
+                             "(paper: the paper-literal one); default: each experiment's own "
+                             "(fig10, fig11: default; ablations: paper)")
     parser.add_argument("--variants", nargs="+", default=None, metavar="NAME",
                         help="only these variants of experiments that list variants "
                              "(ablations.yaml); default: all")
@@ -82,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         planned = plan_runs(args.experiments, args.profile, seeds, args.runs,
                             parse_overrides(args.overrides),
                             overrides_by_algorithm(args.params), args.variants,
-                            args.algorithms)
+                            args.algorithms, args.reading)
         total = len(planned)
         if args.shard is not None:
             k, n = parse_shard(args.shard)
@@ -107,6 +111,6 @@ def run(args: argparse.Namespace) -> int:
         console.print(f"[red]{len(failed)} run(s) failed:[/red] {', '.join(failed)}")
     if not args.no_report:
 
-        report = build_report(args.runs, args.out)
+        report = build_report(args.runs, args.out, reading=args.reading)
         console.print(f"report: {report}")
     return 1 if failed else 0

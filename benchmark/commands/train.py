@@ -42,6 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--variant", default=None,
                         help="one of the experiment's variants (ablations.yaml): its "
                              "overrides, under --set")
+    parser.add_argument("--reading", default=None, metavar="NAME",
+                        help="reading of paper_configs/readings.yaml (paper: the "
+                             "paper-literal one); default: the experiment's own")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="override a hyperparameter or a run key (timesteps, minimax, "
@@ -68,7 +71,7 @@ def resolve_from_args(args: argparse.Namespace) -> tuple[dict[str, Any], RunPath
         overrides = {**tuned.params, **overrides}
     config = resolve_run(experiment, args.algo, args.scenario, args.seed, args.profile,
                          load_profile(args.profile), load_hyperparams(), overrides,
-                         getattr(args, "variant", None))
+                         getattr(args, "variant", None), getattr(args, "reading", None))
     return config, RunPaths.of_config(args.runs, config)
 
 

@@ -11,6 +11,7 @@ one flat run config that `bench train` stores as ``config.json``.
 from __future__ import annotations
 
 import copy
+import functools
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -122,6 +123,44 @@ class Variant(StrictModel):
         return value
 
 
+PAPER_READING = "paper"
+"""The paper-literal reading: the shipped configs, no overrides (readings.yaml)."""
+# What a reading may not set: the budget of a run is its profile's.
+_BUDGET_KEYS: tuple[str, ...] = ("timesteps", "checkpoint_every", "keep_checkpoints",
+                                 "evaluation.opponents", "evaluation.rounds", "evaluation.seed")
+
+
+class Reading(StrictModel):
+    """A named reading of the game (``readings.yaml``): ``--set`` overrides for every run of
+    an experiment that names it, plus per-algorithm ones on top."""
+
+    description: str = ""
+    set: dict[str, Any] = Field(default_factory=dict)
+    algorithms: dict[str, dict[str, Any]] = Field(default_factory=dict)
+
+    @field_validator("set")
+    @classmethod
+    def _no_budget(cls, value: dict[str, Any]) -> dict[str, Any]:
+        budget = sorted(set(value) & set(_BUDGET_KEYS))
+        if budget:
+            raise ValueError(f"{budget}: a reading never sets the budget (the profile's)")
+        return value
+
+    @field_validator("algorithms")
+    @classmethod
+    def _known_algorithms(cls, value: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+        for name, overrides in value.items():
+            _known(name, ALGORITHM_ORDER, "algorithm")
+            budget = sorted(set(overrides) & set(_BUDGET_KEYS))
+            if budget:
+                raise ValueError(f"{name}: {budget}: a reading never sets the budget")
+        return value
+
+    def overrides(self, algo: str) -> dict[str, Any]:
+        """Every override of this reading for ``algo``'s runs."""
+        return {**self.set, **self.algorithms.get(algo, {})}
+
+
 def _staged(key: str, stages: list[Any] | None) -> list[Any] | None:
     """A curriculum's ``[[step, stage], ...]``, its steps checked >= 0 and increasing."""
     steps = [step for step, _ in stages or []]
@@ -142,6 +181,9 @@ class Experiment(StrictModel):
     timesteps: int = Field(gt=0)
     checkpoint_every: int = Field(gt=0)
     evaluation: Evaluation
+    reading: str = PAPER_READING
+    """The reading of ``readings.yaml`` its runs are trained under (``bench reproduce
+    --reading`` replaces it); its variants apply on top."""
     variants: dict[str, Variant] = Field(default_factory=dict)
     keep_agents: list[str] | None = None
     """The variants whose best checkpoints ``bench report`` keeps under reports/agents/
@@ -210,6 +252,11 @@ class Experiment(StrictModel):
     def _known_opponent(cls, value: str) -> str:
         return _known(value, EXPERT_NAMES, "opponent")
 
+    @field_validator("reading")
+    @classmethod
+    def _known_reading(cls, value: str) -> str:
+        return _known(value, list(load_readings()), "reading (paper_configs/readings.yaml)")
+
 
 class Uses(StrictModel):
     experiment: str
@@ -236,6 +283,9 @@ class Profile(StrictModel):
         "only the best and the last stay on disk")
     seeds: list[int] = Field(min_length=1)
     evaluation_rounds: int | None = Field(default=None, gt=0)
+    checkpoint_every: int | None = Field(
+        default=None, gt=0, description="replaces the experiment's checkpoint spacing (None: "
+        "the experiment's own)")
 
     @field_validator("seeds")
     @classmethod
@@ -252,6 +302,9 @@ class RunConfig(StrictModel):
     experiment: str
     variant: str | None = None
     """The experiment's variant (``variants`` of its file) the run was trained under."""
+    reading: str | None = None
+    """The reading of ``readings.yaml`` the run was trained under; None: ``paper`` (the
+    shipped configs), also in a config stored before readings existed."""
     algo: str
     scenario: str
     """The run's label: the scenario's name, plus a digest of the game rules that differ
@@ -309,11 +362,16 @@ class RunConfig(StrictModel):
         """The config as ``config.json`` stores it (keys that are unset are left out, so
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
-        for key in ("game", "variant", "opponent_curriculum", "posture_curriculum",
+        for key in ("game", "variant", "reading", "opponent_curriculum", "posture_curriculum",
                     "keep_checkpoints", "n_envs"):
             if data[key] is None:
                 del data[key]
         return data
+
+    @property
+    def reading_name(self) -> str:
+        """The reading the run was trained under (``paper`` when none is recorded)."""
+        return self.reading or PAPER_READING
 
     @property
     def envs(self) -> int:
@@ -395,6 +453,48 @@ def load_profile(name: str, path: Path | str | None = None) -> Profile:
     return profiles[name]
 
 
+def load_readings(path: Path | str | None = None) -> dict[str, Reading]:
+    """``readings.yaml``: every named reading, ``paper`` (no overrides) among them."""
+    source = Path(path) if path is not None else config_dir() / "readings.yaml"
+    data = read_yaml(source)
+    if not isinstance(data, Mapping) or not data:
+        raise ConfigError(f"{source}: expected a mapping of reading name -> reading")
+    readings = {str(name): validate_model(Reading, body, f"{source}: reading {name!r}")
+                for name, body in data.items()}
+    paper = readings.get(PAPER_READING)
+    if paper is None or paper.set or paper.algorithms:
+        raise ConfigError(f"{source}: reading {PAPER_READING!r} must be present and set nothing "
+                          "(it is the shipped configs)")
+    return readings
+
+
+def load_reading(name: str, path: Path | str | None = None) -> Reading:
+    """One reading of ``readings.yaml`` by name (an unknown name names the allowed ones)."""
+    readings = load_readings(path)
+    if name not in readings:
+        raise ConfigError(f"reading {name!r}: unknown; allowed: {', '.join(readings)} "
+                          f"(paper_configs/readings.yaml)")
+    return readings[name]
+
+
+def reading_label(reading: str, scenario: str) -> str:
+    """The run label (directory name) of the shipped ``scenario`` under ``reading`` and no
+    other override: what a report shows as the posture's own name."""
+    return _reading_label(reading, scenario, str(config_dir()))
+
+
+@functools.lru_cache(maxsize=64)
+def _reading_label(reading: str, scenario: str, configs: str) -> str:
+    """:func:`reading_label`, once per config directory (``TZSG3D_CONFIG_DIR``)."""
+    overrides = load_reading(reading).set if reading != PAPER_READING else {}
+    try:
+        game = resolve_game(scenario, {k: v for k, v in overrides.items()
+                                       if k.startswith(GAME_PREFIXES)})
+    except GameError as error:
+        raise ConfigError(str(error)) from None
+    return game.label()
+
+
 def load_paper_results(path: Path | str | None = None) -> PaperResults:
     source = Path(path) if path is not None else config_dir() / "paper_results.yaml"
     return validate_model(PaperResults, read_yaml(source), source)
@@ -447,6 +547,7 @@ def resolve_run(
     hyperparams: HyperparamsFile,
     overrides: Mapping[str, Any] | None = None,
     variant: str | None = None,
+    reading: str | None = None,
 ) -> RunConfig:
     """The config of one run (stored as its ``config.json``).
 
@@ -457,19 +558,22 @@ def resolve_run(
     :mod:`benchmark.experiments.game`). ``scenario`` is a name or a path; the config's
     ``scenario`` is the run's label (the name, plus a digest of the rules that differ from
     the shipped scenario of that name) and ``game`` holds every rule the run is trained
-    under. ``variant`` names one of the experiment's variants: its overrides come first,
-    ``overrides`` win over them.
+    under. ``reading`` (default: the experiment's own) names a reading of readings.yaml:
+    its overrides come first, then those of ``variant`` (one of the experiment's variants),
+    and ``overrides`` win over both.
     """
 
     if algo not in hyperparams.algorithms:
         raise ConfigError(f"algorithm {algo!r} has no entry in hyperparams.yaml; allowed: "
                           f"{', '.join(hyperparams.algorithms)}")
+    reading = reading or experiment.reading
+    layered = load_reading(reading).overrides(algo) if reading != PAPER_READING else {}
     if variant is not None:
         if variant not in experiment.variants:
             raise ConfigError(f"experiment {experiment.name!r}: unknown variant {variant!r}; "
                               f"allowed: {', '.join(experiment.variants)}")
-        overrides = {**experiment.variants[variant].set, **(overrides or {})}
-    overrides = dict(overrides or {})
+        layered.update(experiment.variants[variant].set)
+    overrides = {**layered, **(overrides or {})}
     game_keys = {key: overrides.pop(key) for key in list(overrides)
                  if key.startswith(GAME_PREFIXES)}
     try:
@@ -480,6 +584,7 @@ def resolve_run(
     config: dict[str, Any] = {
         "experiment": experiment.name,
         "variant": variant,
+        "reading": None if reading == PAPER_READING else reading,
         "algo": algo,
         "scenario": game.label(),
         "game": game.as_config(),
@@ -488,7 +593,7 @@ def resolve_run(
         "env_id": entry.env_id,
         "opponent": experiment.training_opponent,
         "timesteps": profile.timesteps or experiment.timesteps,
-        "checkpoint_every": experiment.checkpoint_every,
+        "checkpoint_every": profile.checkpoint_every or experiment.checkpoint_every,
         "minimax": entry.minimax,
         "hyperparams": hyperparams.merged(algo),
         "evaluation": {

@@ -46,13 +46,15 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
               runs_root: Path, overrides: dict[str, Any] | None = None,
               params: Mapping[str, Mapping[str, Any]] | None = None,
               variants: Sequence[str] | None = None,
-              algorithms: Sequence[str] | None = None) -> list[PlannedRun]:
+              algorithms: Sequence[str] | None = None,
+              reading: str | None = None) -> list[PlannedRun]:
     """The runs the named experiments need, each once, longest first.
 
     ``params`` maps an algorithm to its tuned overrides (``--params`` files); ``overrides``
     (``--set``) apply to every run and win over them. ``variants`` keeps only the runs of
     those variants of experiments that have variants (``--variants``), ``algorithms`` only
-    the runs of those algorithms (``--algorithms``).
+    the runs of those algorithms (``--algorithms``). ``reading`` (``--reading``) replaces
+    each experiment's own reading (readings.yaml).
 
     An experiment with ``uses`` (Fig. 12) adds the runs it draws on from the other one.
     A finished run stored under a different config is an error (see
@@ -88,7 +90,7 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
     for (_, variant, algo, scenario, seed), experiment in wanted.items():
         tuned = dict((params or {}).get(algo, {}))
         config = resolve_run(experiment, algo, scenario, seed, profile_name, profile,
-                             hyperparams, {**tuned, **(overrides or {})}, variant)
+                             hyperparams, {**tuned, **(overrides or {})}, variant, reading)
         paths = RunPaths.of_config(runs_root, config)
         check_stored_config(config, paths)
         planned.append(PlannedRun(config, paths))
@@ -97,10 +99,11 @@ def plan_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int
 
 
 def unfinished_runs(experiments: Sequence[str], profile_name: str, seeds: Sequence[int] | None,
-                    runs_root: Path) -> list[PlannedRun]:
-    """The runs ``bench reproduce`` would plan for these experiments that are not finished
-    under ``runs_root``, in directory order (what a report built from it lacks)."""
-    planned = plan_runs(experiments, profile_name, seeds, runs_root)
+                    runs_root: Path, reading: str | None = None) -> list[PlannedRun]:
+    """The runs ``bench reproduce`` would plan for these experiments (under ``reading``,
+    default their own) that are not finished under ``runs_root``, in directory order (what
+    a report built from it lacks)."""
+    planned = plan_runs(experiments, profile_name, seeds, runs_root, reading=reading)
     return sorted((run for run in planned if not run.finished),
                   key=lambda r: r.paths.root.parts[-4:])
 

@@ -34,7 +34,7 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from benchmark.experiments.configs import ConfigError, validate_model
+from benchmark.experiments.configs import PAPER_READING, ConfigError, validate_model
 from benchmark.experiments.execution import execute_planned
 from benchmark.experiments.machine import cpu_vendor, package_differences, packages_digest
 from benchmark.experiments.planning import plan_runs
@@ -362,9 +362,11 @@ def measure(runs_root: Path, keys: set[tuple[str, str, str, int]] | None = None
 def execute_experiments(profile: str, runs_root: Path, jobs: int, console: Any
                         ) -> tuple[set[tuple[str, str, str, int]], list[str]]:
     """Plan and run (what is not finished of) Figs. 10 and 11 at ``profile``, exactly as
-    ``bench reproduce`` does; the keys of the planned runs and the labels of failed ones."""
+    ``bench reproduce --reading paper`` does; the keys of the planned runs and the labels of
+    failed ones. The check pins the paper-literal reading, the one every vendor's reference
+    was measured in: it guards the code, whichever reading the experiments default to."""
 
-    planned = plan_runs(EXPERIMENTS, profile, None, runs_root)
+    planned = plan_runs(EXPERIMENTS, profile, None, runs_root, reading=PAPER_READING)
     todo = [run for run in planned if not run.finished]
     settings = " ".join(f"{key}={value}" for key, value in PORTABLE_KERNELS.items())
     console.print(f"bench check: {len(planned)} runs of {' '.join(EXPERIMENTS)} at profile "

@@ -1,8 +1,9 @@
 """How far the paper profile has got: REPORT.md's count of its committed runs.
 
-The `paper` profile (Figs. 10 and 11, 300,000 decisions a run) is run in shards on any
-machines and days (``bench reproduce fig10 fig11 --profile paper --shard K/N``), and each
-finished shard's small files are committed under ``reports/paper_runs`` (``bench export``).
+The `paper` profile (Figs. 10 and 11, 300,000 decisions a run; the paper-literal reading)
+is run in shards on any machines and days (``bench reproduce fig10 fig11 --profile paper
+--reading paper --shard K/N``), and each finished shard's small files are committed under
+``reports/paper_runs`` (``bench export``).
 Those runs are kept out of the report's figures, which come from one profile's runs, and
 counted here instead: which of the planned runs are finished, what each scored, and how
 many bytes each leaves on disk.
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from benchmark.experiments.configs import ConfigError
+from benchmark.experiments.configs import PAPER_READING, ConfigError
 from benchmark.experiments.planning import PlannedRun, plan_runs
 from benchmark.reporting import stats
 from benchmark.reporting.ablations import percent_interval, t_interval
@@ -38,7 +39,7 @@ def finished_runs(root: Path, experiments: Sequence[str] = PAPER_EXPERIMENTS,
                   profile: str = PAPER_PROFILE) -> tuple[list[PlannedRun], list[PlannedRun]]:
     """``(planned, finished)``: every run the profile plans for ``experiments`` (directory
     order) and those finished under ``root``."""
-    planned = sorted(plan_runs(list(experiments), profile, None, root),
+    planned = sorted(plan_runs(list(experiments), profile, None, root, reading=PAPER_READING),
                      key=lambda r: r.paths.root.parts[-4:])
     return planned, [run for run in planned if run.paths.finished]
 
@@ -97,7 +98,8 @@ def paper_profile_lines(root: Path, shown_as: str,
         "counted here and kept out of this report's figures, which come from one profile's "
         "runs. A "
         f"shard is run with `bench reproduce {' '.join(experiments)} --profile {profile} "
-        "--shard K/N --runs runs-paper --no-report` on any machine and committed with "
+        "--reading paper --shard K/N --runs runs-paper --no-report` on any machine and "
+        "committed with "
         f"`bench export {shown_as} --runs runs-paper --models`; an interrupted shard keeps its "
         "finished runs.",
         "",

@@ -27,6 +27,7 @@ from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.reporting.kept_agents import keep_agents
 from benchmark.reporting.paper_profile import SECTION_KEY, paper_profile_body
+from benchmark.reporting.readings import reading_line, readings_section, report_reading
 from benchmark.reporting.report_file import marked_section, update_section
 from benchmark.reporting.results import (
     ALGOS,
@@ -146,7 +147,8 @@ def _ordered(mapping: Mapping[str, Any]) -> list[str]:
     return sorted(mapping, key=lambda a: ALGOS.index(a) if a in ALGOS else len(ALGOS))
 
 
-def _manifest_lines(results: Results, roots: list[Path], out: Path) -> list[str]:
+def _manifest_lines(results: Results, roots: list[Path], out: Path,
+                    reading: str) -> list[str]:
     manifest = results.manifest
     profile = manifest.get("profile")
     seeds = manifest.get("seeds")
@@ -158,6 +160,10 @@ def _manifest_lines(results: Results, roots: list[Path], out: Path) -> list[str]
     seeds_text = " ".join(str(s) for s in seeds) if seeds else "?"
     command = manifest.get("command") or (
         f"bench reproduce fig10 fig11 fig12 --profile {profile or '?'} --seeds {seeds_text}")
+    # A root trained under several readings: each invocation's own command line.
+    invoked = list(dict.fromkeys(str(item["command"]) for item in manifest.get("invocations", [])
+                                 if "--reading" in str(item.get("command", ""))))
+    command = "\n".join([command, *invoked])
     machine = manifest.get("machine")
     if isinstance(machine, Mapping):
         machine = ", ".join(f"{k}: {v}" for k, v in machine.items() if v is not None)
@@ -165,7 +171,8 @@ def _manifest_lines(results: Results, roots: list[Path], out: Path) -> list[str]
     train_wall = float(results.runs["train_wall_s"].sum()) if not results.runs.empty else 0.0
     lines = [
         "## How to regenerate", "",
-        "```", command, f"bench report --runs {' '.join(map(str, roots))} --out {out}", "```",
+        "```", command, f"bench report --runs {' '.join(map(str, roots))} --out {out} "
+        f"--reading {reading}", "```",
         "",
         "## Set-up", "",
         f"- profile: {profile or 'not recorded'}",
@@ -179,13 +186,13 @@ def _manifest_lines(results: Results, roots: list[Path], out: Path) -> list[str]
         if manifest.get(key):
             lines.append(f"- {key.replace('_utc', '')}: {manifest[key]} (UTC)")
     lines += ["", _runs_summary(results), ""]
-    lines += _missing_lines(results, roots)
+    lines += _missing_lines(results, roots, reading)
     return lines
 
 
-def _missing_lines(results: Results, roots: Path | Sequence[Path]) -> list[str]:
-    """The runs the manifest's experiments, profile and seeds plan that are not finished
-    under any of ``roots``."""
+def _missing_lines(results: Results, roots: Path | Sequence[Path], reading: str) -> list[str]:
+    """The runs the manifest's experiments, profile and seeds plan under ``reading`` that
+    are not finished under any of ``roots``."""
     roots = runs_roots(roots)
     manifest = results.manifest
     experiments = [e for e in manifest.get("experiments", []) if e in list_experiments()]
@@ -193,7 +200,7 @@ def _missing_lines(results: Results, roots: Path | Sequence[Path]) -> list[str]:
         return []
     try:
         missing = [run for run in unfinished_runs(experiments, manifest["profile"],
-                                                  manifest.get("seeds"), roots[0])
+                                                  manifest.get("seeds"), roots[0], reading)
                    if not any(RunPaths(root.joinpath(*run.paths.root.parts[-4:])).finished
                               for root in roots[1:])]
     except ConfigError as error:
@@ -247,7 +254,7 @@ def _link(path: Any, out: Path) -> str:
     return target.as_posix()
 
 
-def _fig12(runs_root: Path, out: Path, results: Results) -> list[str]:
+def _fig12(runs_root: Path, out: Path, results: Results, reading: str) -> list[str]:
     lines = ["### Fig. 12: trajectories of LSTM-DQN-HER (9a, 9b)", ""]
     her = results.runs[(results.runs["experiment"] == "fig10")
                        & (results.runs["algo"] == "lstm_dqn_her") & results.runs["trained"]]
@@ -257,7 +264,7 @@ def _fig12(runs_root: Path, out: Path, results: Results) -> list[str]:
         write_fig12 = importlib.import_module("benchmark.reporting.trajectories").write_fig12
     except (ImportError, AttributeError) as error:
         return lines + [f"Not generated: {type(error).__name__}: {error}", ""]
-    entries = write_fig12(runs_root, out)
+    entries = write_fig12(runs_root, out, reading)
     if not entries:
         return lines + ["Missing: no trajectory was written.", ""]
     for entry in entries:
@@ -289,7 +296,8 @@ def _figure_line(path: Path | None, out: Path, caption: str, missing: str) -> li
 
 
 def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, *,
-                 paper: Any | None = None, paper_runs: Path | str | None = None) -> Path:
+                 paper: Any | None = None, paper_runs: Path | str | None = None,
+                 reading: str | None = None) -> Path:
     """Write figures/, tables/ and REPORT.md under ``out``; returns REPORT.md's path.
 
     ``runs_root``: one runs root or several (runs trained here and results committed from
@@ -297,12 +305,16 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
     which only the first root is searched for. ``paper`` replaces
     ``benchmark.experiments.configs.load_paper_results()`` when given. ``paper_runs``
     (default ``<out>/paper_runs``) holds the committed runs of the paper profile, which
-    REPORT.md counts in a section of their own (:mod:`.paper_profile`).
+    REPORT.md counts in a section of their own (:mod:`.paper_profile`). The figures and
+    tables show one reading's runs (``reading``, default :func:`.readings.report_reading`);
+    a section puts every stored reading's win rates side by side.
     """
     roots, out = runs_roots(runs_root), Path(out)
     runs_root = roots[0]
     figures, tables = out / "figures", out / "tables"
-    results = load_results(roots)
+    everything = load_results(roots)
+    reading = report_reading(everything, reading)
+    results = load_results(roots, reading=reading)
     paper_note = None
     if paper is None:
         paper, paper_note = _load_paper()
@@ -318,8 +330,9 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
 
     lines = [f"# {TITLE}", "",
              "Figures, tables and the comparison below are computed from the stored runs "
-             f"under {_roots_text(roots)} by `bench report`; nothing here is retrained.", ""]
-    lines += _manifest_lines(results, roots, out)
+             f"under {_roots_text(roots)} by `bench report`; nothing here is retrained.", "",
+             reading_line(reading), ""]
+    lines += _manifest_lines(results, roots, out, reading)
     paper_root = _paper_root(out, paper_runs)
     lines += [marked_section(SECTION_KEY, paper_profile_body(paper_root, paper_root.as_posix())),
               ""]
@@ -350,7 +363,7 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
                               f"no evaluated fig11 runs of {display_name(algo)}.")
     path = plot_fig11_overlay(results, figures / "fig11_overlay.png")
     lines += _figure_line(path, out, "Fig. 11 overlay", "no evaluated fig11 runs.")
-    lines += _fig12(runs_root, out, results)
+    lines += _fig12(runs_root, out, results, reading)
 
     lines += ["## Tables", "", "### Final win rates (fraction of rounds won)", "",
               "[CSV](tables/win_rates.csv)", "", _or_missing(wins),
@@ -365,12 +378,13 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
               "P(row > column) + 0.5 P(row = column) over all pairs of seeds "
               "(Agarwal et al., 2021), 95 % bootstrap CI.", "",
               "[CSV](tables/probability_of_improvement.csv)", "", _or_missing(improvement)]
-    kept = keep_agents(results, out / "agents")
+    lines += readings_section(roots, everything, reading)
+    kept = keep_agents(everything, out / "agents")
     if not kept.empty:
         lines += ["## Kept agents", "", f"The best checkpoint of each experiment and "
                   f"algorithm ({len(kept)}), loadable and playable: "
                   "[agents/README.md](agents/README.md).", ""]
-    ablations = build_ablation_report(results, out)
+    ablations = build_ablation_report(everything, out)
     if ablations is not None:
         lines += ["## Ablations", "", f"Every variant of `ablations.yaml`, side by side: "
                   f"[{ablations.name}]({ablations.name}).", ""]

@@ -4,8 +4,9 @@
 (see ``benchmark.experiments.runs``) and returns a ``Results`` with:
 
 - ``runs``: one row per run directory, finished or not: experiment (``<experiment>.<variant>``
-  for a run of an experiment's variant), algo, scenario, seed,
-  path, trained (``train_done.json`` present), evaluated (``eval_done.json`` present),
+  for a run of an experiment's variant), algo, scenario, seed, reading (``paper`` for the
+  shipped configs), path, trained (``train_done.json`` present), evaluated
+  (``eval_done.json`` present),
   profile, train_wall_s, train_timesteps, train_episodes, finished_utc, n_evaluations,
   the training time split (gradient_s, env_s, checkpoint_s, other_s), eval_wall_s,
   n_checkpoints and n_opponents (evaluation opponents of the run's config).
@@ -50,7 +51,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from benchmark.experiments.configs import ALGORITHM_ORDER
+from benchmark.experiments.configs import (
+    ALGORITHM_ORDER,
+    PAPER_READING,
+    ConfigError,
+    reading_label,
+)
 from benchmark.experiments.runs import EPISODE_COLUMNS, RunPaths, read_json
 from envs.experts import EXPERT_NAMES
 
@@ -65,7 +71,7 @@ OPPONENTS: tuple[str, ...] = EXPERT_NAMES
 KEYS: tuple[str, ...] = ("experiment", "algo", "scenario", "seed")
 # The split of a run's training wall time recorded in ``train_done.json``.
 TIMING_KEYS: tuple[str, ...] = ("gradient_s", "env_s", "checkpoint_s", "other_s")
-RUN_COLUMNS: tuple[str, ...] = (*KEYS, "path", "trained", "evaluated", "profile",
+RUN_COLUMNS: tuple[str, ...] = (*KEYS, "reading", "path", "trained", "evaluated", "profile",
                                 "train_wall_s", "train_timesteps", "train_episodes",
                                 "finished_utc", "n_evaluations", *TIMING_KEYS,
                                 "eval_wall_s", "n_checkpoints", "n_opponents")
@@ -122,19 +128,30 @@ def _run_dirs(root: Path) -> list[Path]:
     return sorted(found, key=lambda p: (*p.parts[-4:-1], int(_SEED_DIR.match(p.name)[1])))
 
 
-def _identity(path: Path) -> dict[str, Any]:
-    """experiment, algo, scenario, seed of a run: from its config, else from its path."""
+def _identity(path: Path, reading: str | None = None) -> dict[str, Any]:
+    """experiment, algo, scenario, seed, reading of a run: from its config, else from its
+    path. Read for one ``reading``, a run under that reading's rules and no others is shown
+    under its posture's name (``fig9a``, not ``fig9a-<digest>``); one with a rule flipped
+    beyond the reading keeps its label, so that it never joins the reading's rows."""
     experiment, algo, scenario = path.parts[-4:-1]
     identity: dict[str, Any] = {"experiment": experiment, "algo": algo, "scenario": scenario,
                                 "seed": int(_SEED_DIR.match(path.name)[1]), "profile": None,
-                                "n_opponents": 0}
+                                "reading": PAPER_READING, "n_opponents": 0}
     config_path = path / "config.json"
     if config_path.is_file():
         config = read_json(config_path)
         identity["n_opponents"] = len((config.get("evaluation") or {}).get("opponents", []))
-        for key in (*KEYS, "profile"):
+        for key in (*KEYS, "profile", "reading"):
             if config.get(key) is not None:
                 identity[key] = config[key]
+        if reading is not None and config.get("game"):
+            name = config["game"]["scenario"]["name"]
+            try:
+                own = reading_label(identity["reading"], name)
+            except ConfigError:  # a reading no longer in readings.yaml: keep the label
+                own = None
+            if identity["scenario"] == own:
+                identity["scenario"] = name
         if config.get("variant"):  # the runs of a variant are an experiment of their own
             identity["experiment"] = f"{identity['experiment']}.{config['variant']}"
         identity["seed"] = int(identity["seed"])
@@ -185,15 +202,21 @@ def runs_roots(value: Path | str | Sequence[Path | str]) -> list[Path]:
     return [Path(v) for v in value]
 
 
-def load_results(runs_root: Path | str | Sequence[Path | str]) -> Results:
+def load_results(runs_root: Path | str | Sequence[Path | str],
+                 reading: str | None = None) -> Results:
     """Read every run under one runs root or several (runs trained here beside results
     committed from elsewhere, ``bench export``); a missing root gives empty tables. The
-    manifest is the first root's that has one."""
+    manifest is the first root's that has one.
+
+    ``reading`` keeps only the runs trained under that reading (readings.yaml), each under
+    its posture's own name, so that the figures of one reading read as the paper's."""
     roots = runs_roots(runs_root)
     runs, episode_frames, evaluation_rows = [], [], []
     for path in _merged_run_dirs(roots):
         paths = RunPaths(path)
-        identity = _identity(path)
+        identity = _identity(path, reading)
+        if reading is not None and identity["reading"] != reading:
+            continue
         done = read_json(paths.train_done) if paths.train_done.is_file() else None
         evaluated = paths.eval_done.is_file()
         evaluations = paths.evaluations() if evaluated else []

@@ -20,7 +20,12 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
 
-from benchmark.experiments.configs import DerivedExperiment, load_experiment
+from benchmark.experiments.configs import (
+    PAPER_READING,
+    DerivedExperiment,
+    load_experiment,
+    reading_label,
+)
 from benchmark.experiments.evaluation import selection_key
 from benchmark.experiments.runs import RunPaths, is_recurrent, load_model, make_env
 from benchmark.reporting.results import display_name
@@ -173,8 +178,10 @@ def _fig12_runs(runs_root: Path, experiment: str, algo: str, scenario: str) -> l
     return [r for r in runs if r.config.is_file() and any(r.eval_dir.glob("step_*.json"))]
 
 
-def write_fig12(runs_root: Path | str, out: Path | str) -> list[dict[str, Any]]:
-    """Fig. 12a (fig9a) and 12b (fig9b): PNG and ACMI of the best agent's round.
+def write_fig12(runs_root: Path | str, out: Path | str,
+                reading: str = PAPER_READING) -> list[dict[str, Any]]:
+    """Fig. 12a (fig9a) and 12b (fig9b): PNG and ACMI of the best agent's round among the
+    runs trained under ``reading`` (readings.yaml) and no other rule.
 
     Panels follow ``fig12.yaml``'s ``uses``; a scenario without evaluated runs is skipped
     (nothing returned for it).
@@ -189,7 +196,8 @@ def write_fig12(runs_root: Path | str, out: Path | str) -> list[dict[str, Any]]:
     for index, (algo, scenario) in enumerate(panels):
         figure_name = f"fig12{chr(ord('a') + index)}"
         name = display_name(algo)
-        runs = _fig12_runs(Path(runs_root), source.experiment, algo, scenario)
+        runs = _fig12_runs(Path(runs_root), source.experiment, algo,
+                           reading_label(reading, scenario))
         try:
             run, checkpoint, evaluation = best_checkpoint(runs, "expert")
         except ValueError:

@@ -1,0 +1,87 @@
+"""Which reading of the game (``paper_configs/readings.yaml``) REPORT.md shows, and the
+section that puts every stored reading's final win rates side by side.
+
+The figures and tables of REPORT.md come from the runs of one reading, so that a figure
+never mixes runs trained under different rules; the side-by-side table is where the
+paper-literal reading and the default one meet.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from benchmark.experiments.configs import PAPER_READING, load_experiment, load_readings
+from benchmark.reporting.results import Results, load_results
+from benchmark.reporting.tables import to_markdown, win_rate_table
+
+FIGURE_EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
+"""The experiments whose runs REPORT.md's figures draw (Fig. 12 replays Fig. 10's)."""
+
+
+def stored_readings(results: Results) -> list[str]:
+    """The readings some run of the figures' experiments was trained under, sorted."""
+    runs = results.runs
+    mine = runs[runs["experiment"].isin(FIGURE_EXPERIMENTS)] if not runs.empty else runs
+    return sorted({str(r) for r in mine["reading"].dropna()}) if not mine.empty else []
+
+
+def report_reading(results: Results, requested: str | None = None) -> str:
+    """The reading REPORT.md's figures show: ``requested`` when given; else the figures'
+    experiments' own (``reading:`` of fig10.yaml) when any of its runs is stored, else the
+    one reading that is (the paper-literal one when none is)."""
+    if requested is not None:
+        return requested
+    own = load_experiment("fig10").reading
+    stored = stored_readings(results)
+    if own in stored or not stored:
+        return own
+    return stored[0] if len(stored) == 1 else (PAPER_READING if PAPER_READING in stored
+                                                else stored[0])
+
+
+def reading_line(reading: str) -> str:
+    """One line naming the reading and what it is."""
+    description = " ".join(load_readings()[reading].description.split()) \
+        if reading in load_readings() else "not in paper_configs/readings.yaml"
+    return (f"Reading of the game: `{reading}` ({description}; "
+            "paper_configs/readings.yaml).")
+
+
+def side_by_side(roots: Sequence[Path], readings: Sequence[str]) -> pd.DataFrame:
+    """Final win rates (``tables.win_rate_table``) of every reading, one row per reading,
+    experiment, posture, algorithm and opponent."""
+    frames = []
+    for reading in readings:
+        table = win_rate_table(load_results(roots, reading=reading))
+        if not table.empty:
+            frames.append(table.assign(reading=reading))
+    if not frames:
+        return pd.DataFrame()
+    frame = pd.concat(frames, ignore_index=True)
+    return frame[["reading", *[c for c in frame.columns if c != "reading"]]]
+
+
+def readings_section(roots: Sequence[Path], results: Results, shown: str) -> list[str]:
+    """REPORT.md's section on the readings: which one the figures show, and every stored
+    reading's final win rates beside each other."""
+    stored = stored_readings(results)
+    lines = ["## Readings side by side", "",
+             f"The figures and tables above show the `{shown}` reading's runs only. "
+             "Final win rates (fraction of rounds, mean over seeds with a 95 % bootstrap "
+             "interval) of every reading stored under the runs roots:", ""]
+    others = [r for r in stored if r != shown]
+    if not others:
+        lines += [f"Only the `{shown}` reading's runs are stored; "
+                  "`bench reproduce fig10 fig11 --reading NAME` trains another's "
+                  f"({', '.join(f'`{n}`' for n in load_readings() if n != shown)}).", ""]
+        return lines
+    table = side_by_side(roots, [shown, *others])
+    lines += [to_markdown(table) if not table.empty else "Missing: no evaluated runs.\n", ""]
+    return lines
+
+
+__all__ = ["FIGURE_EXPERIMENTS", "readings_section", "report_reading", "side_by_side",
+           "stored_readings"]

@@ -1,0 +1,71 @@
+# Readings of the game: named sets of `--set` overrides (game rules, run keys and
+# hyperparameters) that an experiment's runs are trained under. An experiment names its
+# reading (`reading:` in its file; `paper` when absent) and `bench reproduce --reading NAME`
+# replaces it for one invocation. Variants of an experiment and `--set` apply on top, in
+# that order. A reading never sets the budget (timesteps, checkpoints, rounds): that is the
+# profile's (profiles.yaml).
+#
+# `paper` is the paper-literal reading: the shipped scenario, aircraft and hyperparameter
+# files as they are. `default` is the reading the ablations chose (reports/ablations.md,
+# paper_configs/experiments/ablations.yaml); each of its keys below is an INTERPRETATION,
+# marked with the ablation rows that justify it (3 seeds, Student-t 95 % CIs, win % over
+# every evaluation opponent from fig9c).
+
+paper:
+  description: the paper-literal reading (the shipped scenario, aircraft and hyperparameter files)
+  set: {}
+
+default:
+  description: >-
+    the ablations' reading: round 6 (combined_postures_easy_first_n8) for every algorithm,
+    with round 8's recurrent update (20-decision sequences, a gradient step per 200 decisions)
+  set:
+    # INTERPRETATION (SPEC §4): own attitude, the signed line of sight and the opponent's
+    # velocity in own axes. The 14 unsigned values cannot tell a target on the left from one
+    # on the right. Row `combined_without_egocentric`: -12 [-36, +12] points of win % all.
+    scenario.observation.kind: egocentric
+    # INTERPRETATION (SPEC §6): r0 paid for each hit (Eq. 11 as a zone reward), not only at
+    # the kill. Row `combined_without_per_hit`: -8 [-13, -4] (the interval excludes 0).
+    scenario.reward.env_reading: per_hit
+    # INTERPRETATION (SPEC §6): r_blood as the change of the health difference, not its level
+    # (a level paid every decision makes a long draw worth more than a win).
+    # Row `combined_without_blood_change`: -9 [-31, +14].
+    scenario.reward.blood_reading: change
+    # INTERPRETATION: gamma 0.99 instead of Table 3's 0.9-0.95 (at 0.95 a crash 124 s away
+    # costs 0.2 of r0). Row `combined_without_gamma_099`: -1 [-8, +6] (no measured effect;
+    # kept with the reading it was measured in).
+    gamma: 0.99
+    # INTERPRETATION: rounds end as "disengaged" beyond 30 km instead of 10 km, so that
+    # running away is not an exit from the shaping. Row `combined_without_escape_30km`:
+    # -6 [-18, +5].
+    scenario.escape_range_m: 30000.0
+    # INTERPRETATION: training rounds start from postures randomized around the figure's own
+    # (evaluation always plays the posture itself). Row `combined_without_randomized`:
+    # -5 [-18, +8] (2 seeds).
+    scenario.randomize: {enabled: true, position_m: 2000.0, altitude_m: 500.0, heading_deg: 180.0, speed_mps: 50.0}
+    # INTERPRETATION: the training opponent goes from `straight` to `random` to the mixture
+    # of every opponent (the expert included) at 10,000 and 25,000 decisions; and the
+    # training postures from the target's tail at 800 m, to offsets up to 1.5 km and 90 deg,
+    # to the figure's own posture (randomized) at 25,000 decisions. Row
+    # `combined_postures_easy_first` against `combined_postures`: +18 [-15, +51] (DQN),
+    # +18 [+6, +30] (LSTM-DQN-HER); `combined` against `paper` (every key above at once):
+    # +20 [+18, +23] (DQN).
+    opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+    posture_curriculum:
+      - [0, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [800.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 300.0, altitude_m: 100.0, heading_deg: 30.0, speed_mps: 30.0}}]
+      - [10000, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [1000.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 1500.0, altitude_m: 300.0, heading_deg: 90.0, speed_mps: 50.0}}]
+      - [25000, {}]
+    # INTERPRETATION: 8 training rounds at once (SB3's train_freq then counts 8 decisions per
+    # unit: a feed-forward gradient step per 32 decisions), as round 6 trained. Row
+    # `combined_postures_easy_first_n8` against `_long` (both at 150,000): +15 [-39, +68]
+    # (DQN); the best feed-forward reading measured (DDQN 57 [49, 66] win % all at 300,000).
+    # Epsilon keeps Table 3's decay over 30 % of the run (round 6: the first 15,000 decisions).
+    n_envs: 8
+  algorithms:
+    # INTERPRETATION: Table 3's one-env frequency of the recurrent gradient step (one per 200
+    # decisions: train_freq 25 at 8 envs) on 20-decision sequences instead of 100. Rows
+    # `combined_postures_easy_first_n8_seq20` (+25 [+12, +38] LSTM-DQN, +19 [+12, +26]
+    # LSTM-DQN-HER at 150,000 decisions) and `_seq20_long` (+26 [+13, +40] LSTM-DQN-HER at
+    # 300,000), both against round 6.
+    lstm_dqn: {sequence_length: 20, train_freq: 25}
+    lstm_dqn_her: {sequence_length: 20, train_freq: 25}
