@@ -20,8 +20,10 @@ from benchmark.experiments.configs import (
     load_readings,
     resolve_run,
 )
+from benchmark.experiments.evaluation import evaluate_run
 from benchmark.experiments.planning import plan_runs
 from benchmark.experiments.runs import RunPaths, write_json_atomic
+from benchmark.experiments.training import train_run
 from benchmark.reporting.readings import readings_section, report_reading, stored_readings
 from benchmark.reporting.results import load_results
 
@@ -169,3 +171,30 @@ def test_an_experiment_names_a_known_reading(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"(?s)mine.yaml.*field 'reading': unknown reading"
                                           r".*'nope'; allowed: paper, default"):
         load_experiment(path)
+
+
+TINY = {"timesteps": 1200, "checkpoint_every": 400, "learning_starts": 300, "batch_size": 16,
+        "evaluation.rounds": 4, "evaluation.opponents": ["straight", "random"]}
+NETWORKS = {"dqn": {"policy_kwargs.net_arch": [16]},
+            "lstm_dqn_her": {"lstm_hidden_size": 16, "fc_before": [16], "fc_after": [16]}}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["dqn", "lstm_dqn_her"])
+def test_a_seed_fixes_a_default_reading_run(algo: str, tmp_path: Path) -> None:
+    """8 rounds at once, randomized postures, both curricula and the recurrent update of
+    the default reading: the same seed gives the same episodes and evaluations."""
+    config = figure_run(algo, profile="smoke", **TINY, **NETWORKS[algo],
+                        opponent_curriculum=[[0, "straight"], [400, "random"]],
+                        posture_curriculum=[[0, {"red.heading_deg": 90.0}], [600, {}]])
+    assert config.n_envs == 8 and config.reading == "default"
+    runs = []
+    for name in ("a", "b"):
+        paths = RunPaths(tmp_path / name)
+        train_run(config, paths)
+        evaluate_run(paths)
+        runs.append(paths)
+    first, second = (p.episodes_csv.read_text() for p in runs)
+    assert first == second and first.count("\n") > 8
+    scores = [[e["opponents"] for e in p.evaluations()] for p in runs]
+    assert len(scores[0]) == 3 and scores[0] == scores[1]
