@@ -8,6 +8,7 @@ import json
 import re
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from benchmark.experiments.configs import (
@@ -153,9 +154,11 @@ def test_a_report_reads_one_reading_under_its_postures_names(tmp_path: Path) -> 
     flipped[0].paths.config.write_text(json.dumps(flipped[0].config.as_json()))
     labels = set(load_results(tmp_path, reading="default").runs["scenario"])
     assert labels == {"fig9c", flipped[0].config.scenario} and len(labels) == 2
-    section = "\n".join(readings_section([tmp_path], everything, "default"))
-    assert re.search(r"\| default \| fig11 \| fig9c \| DQN \| expert \| 0\.400 ", section)
-    assert re.search(r"\| paper \| fig11 \| fig9c \| DQN \| expert \| 0\.000 ", section)
+    section = "\n".join(readings_section([tmp_path], everything, "default", tmp_path / "t"))
+    assert "| experiment | scenario | algo | opponent | win % (default) | seeds (default) | " \
+           "win % (paper) | seeds (paper) |" in section
+    assert "| fig11 | fig9c | DQN | expert | 40 | 1 | 0 | 1 |" in section
+    assert set(pd.read_csv(tmp_path / "t" / "readings.csv")["reading"]) == {"default", "paper"}
     # a root holding the paper reading's runs alone is reported under it
     only = tmp_path / "only"
     run = RunPaths(only.joinpath(*paper[0].paths.root.parts[-4:]))

@@ -14,8 +14,9 @@ from pathlib import Path
 import pandas as pd
 
 from benchmark.experiments.configs import PAPER_READING, load_experiment, load_readings
+from benchmark.reporting.ablations import percent_interval
 from benchmark.reporting.results import Results, load_results
-from benchmark.reporting.tables import to_markdown, win_rate_table
+from benchmark.reporting.tables import to_markdown, win_rate_table, write_table
 
 FIGURE_EXPERIMENTS: tuple[str, ...] = ("fig10", "fig11")
 """The experiments whose runs REPORT.md's figures draw (Fig. 12 replays Fig. 10's)."""
@@ -52,7 +53,7 @@ def reading_line(reading: str) -> str:
 
 def side_by_side(roots: Sequence[Path], readings: Sequence[str]) -> pd.DataFrame:
     """Final win rates (``tables.win_rate_table``) of every reading, one row per reading,
-    experiment, posture, algorithm and opponent."""
+    experiment, posture, algorithm and opponent (what ``tables/readings.csv`` holds)."""
     frames = []
     for reading in readings:
         table = win_rate_table(load_results(roots, reading=reading))
@@ -64,24 +65,47 @@ def side_by_side(roots: Sequence[Path], readings: Sequence[str]) -> pd.DataFrame
     return frame[["reading", *[c for c in frame.columns if c != "reading"]]]
 
 
-def readings_section(roots: Sequence[Path], results: Results, shown: str) -> list[str]:
+def side_by_side_view(frame: pd.DataFrame, readings: Sequence[str]) -> pd.DataFrame:
+    """:func:`side_by_side` as REPORT.md shows it: one row per experiment, posture,
+    algorithm and opponent, a column of win % [95 % interval] and one of seeds per reading."""
+    keys = ["experiment", "scenario", "algo", "opponent"]
+    rows: dict[tuple, dict[str, object]] = {}
+    for record in frame.itertuples(index=False):
+        row = rows.setdefault(tuple(getattr(record, k) for k in keys),
+                              dict(zip(keys, (getattr(record, k) for k in keys), strict=True)))
+        row[f"win % ({record.reading})"] = percent_interval(record.mean, record.ci_low,
+                                                           record.ci_high)
+        row[f"seeds ({record.reading})"] = str(int(record.n_seeds))
+    columns = [*keys, *(f"{kind} ({r})" for r in readings for kind in ("win %", "seeds"))]
+    view = pd.DataFrame(list(rows.values()), columns=columns)
+    return view.fillna("–")
+
+
+def readings_section(roots: Sequence[Path], results: Results, shown: str,
+                     tables: Path | None = None) -> list[str]:
     """REPORT.md's section on the readings: which one the figures show, and every stored
-    reading's final win rates beside each other."""
+    reading's final win rates beside each other (also written as ``tables/readings.csv``
+    when ``tables`` is given)."""
     stored = stored_readings(results)
     lines = ["## Readings side by side", "",
              f"The figures and tables above show the `{shown}` reading's runs only. "
-             "Final win rates (fraction of rounds, mean over seeds with a 95 % bootstrap "
-             "interval) of every reading stored under the runs roots:", ""]
+             "Final win % of every reading stored under the runs roots (mean over seeds of "
+             "each seed's final win rate, 95 % bootstrap interval over seeds):", ""]
     others = [r for r in stored if r != shown]
     if not others:
         lines += [f"Only the `{shown}` reading's runs are stored; "
                   "`bench reproduce fig10 fig11 --reading NAME` trains another's "
                   f"({', '.join(f'`{n}`' for n in load_readings() if n != shown)}).", ""]
         return lines
-    table = side_by_side(roots, [shown, *others])
-    lines += [to_markdown(table) if not table.empty else "Missing: no evaluated runs.\n", ""]
-    return lines
+    order = [shown, *others]
+    table = side_by_side(roots, order)
+    if table.empty:
+        return lines + ["Missing: no evaluated runs.", ""]
+    if tables is not None:
+        write_table(table, tables, "readings")
+        lines += ["[CSV](tables/readings.csv)", ""]
+    return lines + [to_markdown(side_by_side_view(table, order)), ""]
 
 
 __all__ = ["FIGURE_EXPERIMENTS", "readings_section", "report_reading", "side_by_side",
-           "stored_readings"]
+           "side_by_side_view", "stored_readings"]

@@ -378,7 +378,7 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
               "P(row > column) + 0.5 P(row = column) over all pairs of seeds "
               "(Agarwal et al., 2021), 95 % bootstrap CI.", "",
               "[CSV](tables/probability_of_improvement.csv)", "", _or_missing(improvement)]
-    lines += readings_section(roots, everything, reading)
+    lines += readings_section(roots, everything, reading, tables)
     kept = keep_agents(everything, out / "agents")
     if not kept.empty:
         lines += ["## Kept agents", "", f"The best checkpoint of each experiment and "
