@@ -4,6 +4,7 @@ configs, and a report shows one reading's runs with every reading's win rates be
 
 from __future__ import annotations
 
+import argparse
 import json
 import re
 from pathlib import Path
@@ -11,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from benchmark.commands.tune import resolve_tuning
 from benchmark.experiments.configs import (
     ConfigError,
     RunConfig,
@@ -27,6 +29,7 @@ from benchmark.experiments.runs import RunPaths, write_json_atomic
 from benchmark.experiments.training import train_run
 from benchmark.reporting.readings import readings_section, report_reading, stored_readings
 from benchmark.reporting.results import load_results
+from benchmark.tuning.study import Tuning
 
 BUDGET = {"profile", "timesteps", "checkpoint_every", "evaluation", "experiment", "variant",
           "reading", "opponent"}
@@ -201,3 +204,14 @@ def test_a_seed_fixes_a_default_reading_run(algo: str, tmp_path: Path) -> None:
     assert first == second and first.count("\n") > 8
     scores = [[e["opponents"] for e in p.evaluations()] for p in runs]
     assert len(scores[0]) == 3 and scores[0] == scores[1]
+
+
+def test_a_study_trains_under_its_experiments_reading_unless_told(tmp_path: Path) -> None:
+    def tuning(reading: str | None) -> Tuning:
+        args = argparse.Namespace(algo="dqn", scenario="fig9c", experiment=None,
+                                  profile="smoke", seeds=[0], overrides=[], search_space=None,
+                                  objective="win_rate", runs=tmp_path, reading=reading)
+        return resolve_tuning(args, "s")
+
+    assert tuning(None).study_attrs()["reading"] == "default"
+    assert tuning("paper").study_attrs()["reading"] == "paper"

@@ -45,9 +45,9 @@ def _bench(*args: str) -> list[str]:
 
 
 def _tune_args(runs: Path, storage: str, study: str, trials: int, *extra: str) -> list[str]:
-    return _bench("tune", "dqn", "--scenario", "fig9c", "--profile", "smoke", "--seeds", "0",
-                  "--trials", str(trials), "--storage", storage, "--study", study,
-                  "--runs", str(runs), *extra)
+    return _bench("tune", "dqn", "--scenario", "fig9c", "--profile", "smoke", "--reading",
+                  "paper", "--seeds", "0", "--trials", str(trials), "--storage", storage,
+                  "--study", study, "--runs", str(runs), *extra)
 
 
 def _run(cmd: list[str], timeout: float = 600) -> subprocess.CompletedProcess[str]:
@@ -273,7 +273,7 @@ def test_two_workers_share_a_postgresql_study(tmp_path: Path, postgres_url: str)
 def _tuning(tmp_path: Path, objective: str = "win_rate") -> tune.Tuning:
     args = argparse.Namespace(algo="dqn", scenario="fig9c", experiment=None, profile="smoke",
                               seeds=[0], overrides=[], search_space=None, objective=objective,
-                              runs=tmp_path)
+                              runs=tmp_path, reading="paper")
     return tune_command.resolve_tuning(args, "in-process")
 
 

@@ -66,6 +66,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="search-space file (default paper_configs/search_spaces.yaml)")
     parser.add_argument("--experiment", default=None,
                         help="experiment config (default: the one that lists the scenario)")
+    parser.add_argument("--reading", default=None, metavar="NAME",
+                        help="reading of paper_configs/readings.yaml the trials train under "
+                             "(paper: the paper-literal one); default: the experiment's own")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE", help="fixed override of every trial (as bench train)")
     parser.add_argument("--runs", type=Path, default=Path("runs"),
@@ -87,7 +90,8 @@ def resolve_tuning(args: argparse.Namespace, study_name: str) -> Tuning:
         raise ConfigError(f"--set {', '.join(clash)}: also in the search space; a key is "
                           f"either tuned or fixed")
     return Tuning(args.algo, args.scenario, experiment, args.profile, profile, seeds,
-                  args.objective, overrides, space, args.runs / "tune" / study_name)
+                  args.objective, overrides, space, args.runs / "tune" / study_name,
+                  getattr(args, "reading", None))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     first = resolve_run(tuning.experiment, tuning.algo, tuning.scenario, tuning.seeds[0],
                         tuning.profile_name, tuning.profile, load_hyperparams(),
-                        tuning.overrides)
+                        tuning.overrides, reading=tuning.reading_name)
     try:
         study = open_study(tuning, storage, study_name,
                            make_sampler(args.sampler, args.sampler_seed),

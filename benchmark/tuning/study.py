@@ -68,7 +68,7 @@ COUNTED_STATES = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL, Trial
 HEARTBEAT_S = 60
 GRACE_S = 180
 # Study attributes that must match when a second worker joins a study.
-STUDY_KEYS: tuple[str, ...] = ("algo", "scenario", "experiment", "profile", "seeds",
+STUDY_KEYS: tuple[str, ...] = ("algo", "scenario", "experiment", "reading", "profile", "seeds",
                                "objective", "overrides", "search_space")
 
 
@@ -86,10 +86,17 @@ class Tuning:
     overrides: dict[str, Any]
     search_space: dict[str, Any]
     trials_root: Path
+    reading: str | None = None
+    """The reading of readings.yaml the trials train under (None: the experiment's own)."""
+
+    @property
+    def reading_name(self) -> str:
+        return self.reading or self.experiment.reading
 
     def study_attrs(self) -> dict[str, Any]:
         return {
             "algo": self.algo, "scenario": self.scenario, "experiment": self.experiment.name,
+            "reading": self.reading_name,
             "profile": self.profile_name, "seeds": list(self.seeds),
             "objective": self.objective, "overrides": self.overrides,
             "search_space": {k: v.model_dump() for k, v in self.search_space.items()},
@@ -269,7 +276,7 @@ def trial_objective(tuning: Tuning) -> Callable[[optuna.Trial], float]:
             for index, seed in enumerate(tuning.seeds):
                 config = resolve_run(tuning.experiment, tuning.algo, tuning.scenario, seed,
                                      tuning.profile_name, tuning.profile, hyperparams,
-                                     overrides)
+                                     overrides, reading=tuning.reading_name)
                 paths = RunPaths.of_config(root, config)
                 scores[str(seed)] = train_seed(trial, tuning, config, paths,
                                                index * checkpoints_per_seed(config))
