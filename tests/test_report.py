@@ -137,8 +137,8 @@ def make_runs(root: Path) -> Path:
 def _fake_trajectories(monkeypatch: pytest.MonkeyPatch, calls: list) -> None:
     module = types.ModuleType("benchmark.reporting.trajectories")
 
-    def write_fig12(runs_root: Path, out: Path) -> list[dict]:
-        calls.append((Path(runs_root), Path(out)))
+    def write_fig12(runs_root: Path, out: Path, reading: str = "paper") -> list[dict]:
+        calls.append((Path(runs_root), Path(out), reading))
         entries = []
         for scenario, letter in (("fig9a", "a"), ("fig9b", "b")):
             figure = Path(out) / "figures" / f"fig12{letter}.png"
@@ -256,7 +256,7 @@ def test_probability_of_improvement_table(runs: Path) -> None:
 def test_report_writes_every_file(built: tuple[Path, list]) -> None:
     path, calls = built
     out = path.parent
-    assert path.name == "REPORT.md" and len(calls) == 1
+    assert path.name == "REPORT.md" and len(calls) == 1 and calls[0][2] == "paper"
     figures = {p.name for p in (out / "figures").iterdir()}
     assert figures == {"fig10a.png", "fig10b.png", "fig11a.png", "fig11b.png", "fig11d.png",
                        "fig11e.png", "fig11_overlay.png", "fig12a.png", "fig12b.png"}
