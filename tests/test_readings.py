@@ -157,7 +157,13 @@ def test_a_report_reads_one_reading_under_its_postures_names(tmp_path: Path) -> 
     flipped[0].paths.config.write_text(json.dumps(flipped[0].config.as_json()))
     labels = set(load_results(tmp_path, reading="default").runs["scenario"])
     assert labels == {"fig9c", flipped[0].config.scenario} and len(labels) == 2
+    # an ablation run (another experiment) is not a figure's row
+    ablation = plan_runs(["ablations"], "ablation", [0], tmp_path, variants=["paper"],
+                         algorithms=["dqn"])[0]
+    _finish(ablation.paths, 3)
+    ablation.paths.config.write_text(json.dumps(ablation.config.as_json()))
     section = "\n".join(readings_section([tmp_path], everything, "default", tmp_path / "t"))
+    assert "ablations" not in section
     assert "| experiment | scenario | algo | opponent | win % (default) | seeds (default) | " \
            "win % (paper) | seeds (paper) |" in section
     assert "| fig11 | fig9c | DQN | expert | 40 | 1 | 0 | 1 |" in section

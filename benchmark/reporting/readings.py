@@ -52,11 +52,13 @@ def reading_line(reading: str) -> str:
 
 
 def side_by_side(roots: Sequence[Path], readings: Sequence[str]) -> pd.DataFrame:
-    """Final win rates (``tables.win_rate_table``) of every reading, one row per reading,
-    experiment, posture, algorithm and opponent (what ``tables/readings.csv`` holds)."""
+    """Final win rates (``tables.win_rate_table``) of the figures' runs under every reading,
+    one row per reading, experiment, posture, algorithm and opponent (what
+    ``tables/readings.csv`` holds)."""
     frames = []
     for reading in readings:
         table = win_rate_table(load_results(roots, reading=reading))
+        table = table[table["experiment"].isin(FIGURE_EXPERIMENTS)] if not table.empty else table
         if not table.empty:
             frames.append(table.assign(reading=reading))
     if not frames:
