@@ -53,7 +53,8 @@ def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],
         "jobs": args.jobs,
         "executor": executor,
         "command": f"bench reproduce {' '.join(experiments)} --profile {args.profile} "
-                   f"--seeds {' '.join(str(s) for s in seeds)} --jobs {args.jobs}",
+                   f"--seeds {' '.join(str(s) for s in seeds)} --jobs {args.jobs}"
+                   + ("" if Path(runs_root) == Path("runs") else f" --runs {runs_root}"),
         "started_utc": history[0]["started_utc"],
         "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
         "wall_s": sum(item["wall_s"] for item in history),
