@@ -65,7 +65,7 @@ default:
     # INTERPRETATION: Table 3's one-env frequency of the recurrent gradient step (one per 200
     # decisions: train_freq 25 at 8 envs) on 20-decision sequences instead of 100. Rows
     # `combined_postures_easy_first_n8_seq20` (+25 [+12, +38] LSTM-DQN, +19 [+12, +26]
-    # LSTM-DQN-HER at 150,000 decisions) and `_seq20_long` (+26 [+13, +40] LSTM-DQN-HER at
-    # 300,000), both against round 6.
+    # LSTM-DQN-HER at 150,000 decisions) and `_seq20_long` (at 300,000: +26 [+13, +40]
+    # LSTM-DQN-HER, +12 [-2, +26] LSTM-DQN), both against round 6.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}
