@@ -31,6 +31,7 @@ from benchmark.reporting.readings import readings_section, report_reading, store
 from benchmark.reporting.results import load_results
 from benchmark.tuning.study import Tuning
 
+REPO = Path(__file__).resolve().parents[1]
 BUDGET = {"profile", "timesteps", "checkpoint_every", "evaluation", "experiment", "variant",
           "reading", "opponent"}
 
@@ -81,7 +82,7 @@ def test_every_key_of_the_default_reading_is_marked_as_an_interpretation() -> No
     reports/ablations.md above it (in its own comment block)."""
     text = (config_dir() / "readings.yaml").read_text(encoding="utf-8")
     body = text[text.index("\ndefault:"):]
-    rows = set(re.findall(r"^\| (\w+) \|", (config_dir().parent / "reports" / "ablations.md")
+    rows = set(re.findall(r"^\| (\w+) \|", (REPO / "reports" / "ablations.md")
                           .read_text(encoding="utf-8"), flags=re.M))
     reading = load_readings()["default"]
     keys = [*reading.set, *reading.algorithms]
