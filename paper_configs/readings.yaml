@@ -8,8 +8,9 @@
 # `paper` is the paper-literal reading: the shipped scenario, aircraft and hyperparameter
 # files as they are. `default` is the reading the ablations chose (reports/ablations.md,
 # paper_configs/experiments/ablations.yaml); each of its keys below is an INTERPRETATION,
-# marked with the ablation rows that justify it (3 seeds, Student-t 95 % CIs, win % over
-# every evaluation opponent from fig9c).
+# marked with the ablation rows that justify it: the change of win % over every evaluation
+# opponent from fig9c, 3 seeds, Student-t 95 % CIs; the `combined_without_*` rows (each key
+# left out of the combination) are DQN's at 50,000 decisions.
 
 paper:
   description: the paper-literal reading (the shipped scenario, aircraft and hyperparameter files)
