@@ -84,7 +84,7 @@ def test_a_run_without_variant_stores_the_config_it_always_did() -> None:
                          load_hyperparams(), reading="paper")
     stored = config.as_json()
     assert "variant" not in stored and "opponent_curriculum" not in stored
-    assert "reading" not in stored and config.reading_name == "paper"
+    assert "reading" not in stored and config.reading is None
     assert config.group == "fig11" and config.scenario == "fig9c"
 
 

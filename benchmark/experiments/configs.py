@@ -130,6 +130,14 @@ _BUDGET_KEYS: tuple[str, ...] = ("timesteps", "checkpoint_every", "keep_checkpoi
                                  "evaluation.opponents", "evaluation.rounds", "evaluation.seed")
 
 
+def _without_budget(overrides: dict[str, Any], where: str) -> dict[str, Any]:
+    """``overrides`` when none of them is a budget key, else the error naming them."""
+    budget = sorted(set(overrides) & set(_BUDGET_KEYS))
+    if budget:
+        raise ValueError(f"{where}{budget}: a reading never sets the budget (the profile's)")
+    return overrides
+
+
 class Reading(StrictModel):
     """A named reading of the game (``readings.yaml``): ``--set`` overrides for every run of
     an experiment that names it, plus per-algorithm ones on top."""
@@ -141,19 +149,14 @@ class Reading(StrictModel):
     @field_validator("set")
     @classmethod
     def _no_budget(cls, value: dict[str, Any]) -> dict[str, Any]:
-        budget = sorted(set(value) & set(_BUDGET_KEYS))
-        if budget:
-            raise ValueError(f"{budget}: a reading never sets the budget (the profile's)")
-        return value
+        return _without_budget(value, "")
 
     @field_validator("algorithms")
     @classmethod
     def _known_algorithms(cls, value: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
         for name, overrides in value.items():
             _known(name, ALGORITHM_ORDER, "algorithm")
-            budget = sorted(set(overrides) & set(_BUDGET_KEYS))
-            if budget:
-                raise ValueError(f"{name}: {budget}: a reading never sets the budget")
+            _without_budget(overrides, f"{name}: ")
         return value
 
     def overrides(self, algo: str) -> dict[str, Any]:
@@ -367,11 +370,6 @@ class RunConfig(StrictModel):
             if data[key] is None:
                 del data[key]
         return data
-
-    @property
-    def reading_name(self) -> str:
-        """The reading the run was trained under (``paper`` when none is recorded)."""
-        return self.reading or PAPER_READING
 
     @property
     def envs(self) -> int:

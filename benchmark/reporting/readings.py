@@ -31,22 +31,22 @@ def stored_readings(results: Results) -> list[str]:
 
 def report_reading(results: Results, requested: str | None = None) -> str:
     """The reading REPORT.md's figures show: ``requested`` when given; else the figures'
-    experiments' own (``reading:`` of fig10.yaml) when any of its runs is stored, else the
-    one reading that is (the paper-literal one when none is)."""
+    experiments' own (``reading:`` of fig10.yaml) when any of its runs is stored or none
+    is, else the paper-literal one when stored, else the first stored (by name)."""
     if requested is not None:
         return requested
     own = load_experiment("fig10").reading
     stored = stored_readings(results)
     if own in stored or not stored:
         return own
-    return stored[0] if len(stored) == 1 else (PAPER_READING if PAPER_READING in stored
-                                                else stored[0])
+    return PAPER_READING if PAPER_READING in stored else stored[0]
 
 
 def reading_line(reading: str) -> str:
     """One line naming the reading and what it is."""
-    description = " ".join(load_readings()[reading].description.split()) \
-        if reading in load_readings() else "not in paper_configs/readings.yaml"
+    readings = load_readings()
+    description = (" ".join(readings[reading].description.split()) if reading in readings
+                   else "not in paper_configs/readings.yaml")
     return (f"Reading of the game: `{reading}` ({description}; "
             "paper_configs/readings.yaml).")
 
