@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_nstep5, combined_postures_easy_first_n8_seq20_nstep5]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -299,3 +299,43 @@ variants:
       n_envs: 8
       sequence_length: 20
       train_freq: 25
+
+  # ---- round 10, fixed after round 9 and before it ran. A losing checkpoint of round 7
+  # (Double DQN, lr_tenth seed 2 at 250,000 decisions) traced against `straight` from fig9c
+  # turns back within 15 s, then flies the chase inverted at 365 m/s and never accelerates:
+  # it closes at 15 m/s from 8 km and the round times out. A winning checkpoint of the same
+  # run flies the same turn, rolls upright, accelerates to 450 m/s and kills at 103 s. The
+  # hits that pay for accelerating come 60-90 decisions after it, and a one-step TD target
+  # carries them back one decision per update. n-step returns (n = 5, R2D2's value; Rainbow
+  # uses 3) carry them back five. Not the paper's algorithms (Table 3 and Algorithm 2 use
+  # one-step targets), so a candidate for a reading's hyperparameters only if it moves the
+  # win rate. Double DQN (SB3's n-step replay buffer) and LSTM-DQN-HER (n-step targets
+  # inside each replayed sequence), 3 seeds, compared with the default reading's runs at
+  # equal decisions (round 6's Double DQN, round 9's LSTM-DQN-HER) on win % all, against
+  # `straight` and against the expert.
+  combined_postures_easy_first_n8_nstep5:
+    description: combined_postures_easy_first_n8 with 5-step returns (Double DQN)
+    algorithms: [ddqn]
+    compared_with: [combined_postures_easy_first_n8]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      n_steps: 5
+  combined_postures_easy_first_n8_seq20_nstep5:
+    description: combined_postures_easy_first_n8_seq20_long with 5-step returns inside each sequence (LSTM-DQN-HER)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_long]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      n_steps: 5
