@@ -7,7 +7,11 @@ and the target network over the same sequence shifted by one observation, and re
 
     Q(o_<=t, a_t) -> r_t + gamma * (1 - terminated_t) * max_a Q_target(o_<=t+1, a)
 
-on the unpadded steps (truncated episodes bootstrap from their final observation). The
+on the unpadded steps (truncated episodes bootstrap from their final observation). With
+``n_steps = n > 1`` the target is the n-step return inside the sequence,
+``r_t + ... + gamma^(m-1) r_(t+m-1) + gamma^m (1 - terminated) V(o_<=t+m)``, where ``m <= n``
+stops at the episode's end and at the sequence's last step (:func:`n_step_sequence_targets`);
+``n_steps = 1`` (the paper's) is the one-step target above. The
 recurrent state at a sequence's start is zero, as in the paper, or with
 ``initial_state="stored"`` the state the acting network had (R2D2); ``burn_in`` steps before
 the start warm it up without gradient.
@@ -24,6 +28,7 @@ from __future__ import annotations
 
 import io
 import pathlib
+import warnings
 from collections.abc import Sequence
 from typing import Any, ClassVar, TypeVar
 
@@ -106,6 +111,7 @@ class LSTMDQN(DQN):
         n_opponent_actions: int | None = None,
         double_q: bool = False,
         loss: str = "huber",
+        n_steps: int = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -123,6 +129,7 @@ class LSTMDQN(DQN):
             ("burn_in", burn_in, 0),
             ("state_stride", state_stride, 1),
             ("lstm_hidden_size", lstm_hidden_size, 1),
+            ("n_steps", n_steps, 1),
         ):
             if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
                 raise ValueError(f"{name}={value!r}; allowed values: integers >= {minimum}")
@@ -167,6 +174,7 @@ class LSTMDQN(DQN):
             exploration_initial_eps=exploration_initial_eps,
             exploration_final_eps=exploration_final_eps,
             max_grad_norm=max_grad_norm,
+            n_steps=n_steps,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs,
@@ -203,7 +211,10 @@ class LSTMDQN(DQN):
             **self.policy_kwargs,
             "n_opponent_actions": self.n_opponent_actions if self.minimax else None,
         }
-        super()._setup_model()
+        with warnings.catch_warnings():
+            # SB3 warns that a custom buffer ignores n_steps: this one reads it (the targets).
+            warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored")
+            super()._setup_model()
         self._explore_rng = np.random.default_rng(self.seed)
 
     def _make_replay_buffer(self) -> SequenceReplayBuffer:
@@ -381,8 +392,11 @@ class LSTMDQN(DQN):
             q_target, _ = self.q_net_target(features, target_state)
             q_next = q_target[:, 1:]  # (B, L, n_outputs): Q_target(o_<=t+1)
             next_values = self._next_values(q_next, q_online_next)
-        not_end = 1.0 - samples.terminated
-        return samples.rewards + self.gamma * not_end * next_values
+        if self.n_steps == 1:
+            not_end = 1.0 - samples.terminated
+            return samples.rewards + self.gamma * not_end * next_values
+        return n_step_sequence_targets(samples.rewards, samples.terminated, samples.mask,
+                                       next_values, self.gamma, self.n_steps)
 
     def _next_values(self, q_next: th.Tensor, q_online_next: th.Tensor | None) -> th.Tensor:
         batch, length, _ = q_next.shape
@@ -462,6 +476,42 @@ class LSTMDQN(DQN):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+
+def n_step_sequence_targets(
+    rewards: th.Tensor,
+    terminated: th.Tensor,
+    mask: th.Tensor,
+    next_values: th.Tensor,
+    gamma: float,
+    n_steps: int,
+) -> th.Tensor:
+    """n-step TD targets ``(B, L)`` of replayed sequences, all arguments ``(B, L)``.
+
+    ``next_values[:, t]`` is the bootstrap value of ``o_<=t+1``. Each step ``t`` sums the
+    rewards of up to ``n_steps`` steps ``t .. t+m-1`` and adds ``gamma^m`` times the value
+    after the last of them, or nothing where that step ended the episode (``terminated``).
+    The sum stops early at the episode's last step (``mask`` falls to 0 after it: a
+    truncated episode bootstraps from its final observation) and at the sequence's last
+    step (a sequence cannot see further). Padded steps (``mask == 0``) get 0.
+    """
+    length = rewards.shape[1]
+
+    def ahead(x: th.Tensor, k: int) -> th.Tensor:
+        """``x[:, t + k]``, zero past the sequence's end."""
+        return F.pad(x[:, k:], (0, k)) if k else x
+
+    targets = th.zeros_like(rewards)
+    going = mask.clone()  # 1 while step t + k is summed
+    for k in range(min(n_steps, length)):
+        step_valid = going * ahead(mask, k)
+        ended = ahead(terminated, k)
+        targets = targets + step_valid * gamma**k * ahead(rewards, k)
+        last = step_valid if k == n_steps - 1 else step_valid * th.maximum(
+            ended, 1.0 - ahead(mask, k + 1))
+        targets = targets + last * (1.0 - ended) * gamma ** (k + 1) * ahead(next_values, k)
+        going = step_valid - last
+    return targets
 
 
 def _set_env_obs(obs: np.ndarray | dict[str, np.ndarray], i: int, value: Any) -> None:

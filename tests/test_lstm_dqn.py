@@ -14,7 +14,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
 import algos.lstm_dqn as lstm_dqn_module
-from algos.lstm_dqn import LSTMDQN
+from algos.lstm_dqn import LSTMDQN, n_step_sequence_targets
 from algos.minimax import solve_matrix_games
 
 th.set_num_threads(1)
@@ -137,6 +137,94 @@ def test_targets_unroll_the_target_network_over_the_same_sequence() -> None:
     assert not th.allclose(q_target[:, 1:].reshape(-1, 3), per_step[:, 0])
 
 
+def _n_step_by_hand(rewards: np.ndarray, terminated: np.ndarray, mask: np.ndarray,
+                    values: np.ndarray, gamma: float, n: int) -> np.ndarray:
+    """The n-step return of every step, one step at a time."""
+    batch, length = rewards.shape
+    out = np.zeros((batch, length))
+    for b in range(batch):
+        for t in range(length):
+            if not mask[b, t]:
+                continue
+            total, k = 0.0, 0
+            while True:
+                total += gamma**k * rewards[b, t + k]
+                if terminated[b, t + k]:
+                    break
+                at_end = t + k + 1 == length or not mask[b, t + k + 1]
+                if k + 1 == n or at_end:
+                    total += gamma ** (k + 1) * values[b, t + k]
+                    break
+                k += 1
+            out[b, t] = total
+    return out
+
+
+def test_n_step_targets_of_a_hand_solved_sequence() -> None:
+    rewards = th.tensor([[1.0, 2.0, 3.0, 4.0]])
+    values = th.tensor([[10.0, 20.0, 30.0, 40.0]])  # V(o_1) .. V(o_4)
+    mask = th.tensor([[1.0, 1.0, 1.0, 0.0]])  # the episode's last step is the third
+    ended = th.tensor([[0.0, 0.0, 1.0, 0.0]])
+    kept_on = th.zeros(1, 4)  # the same episode truncated there (a time limit)
+    # t0: 1 + .5 * 2 + .25 V(o_2); t1: 2 + .5 * 3, nothing after the end; t2: 3
+    th.testing.assert_close(n_step_sequence_targets(rewards, ended, mask, values, 0.5, 2),
+                            th.tensor([[7.0, 3.5, 3.0, 0.0]]))
+    # truncated: the final observation's value is the bootstrap, t2 bootstraps at once
+    th.testing.assert_close(n_step_sequence_targets(rewards, kept_on, mask, values, 0.5, 2),
+                            th.tensor([[7.0, 11.0, 18.0, 0.0]]))
+    # a sequence that runs on bootstraps from its last observation, whatever n is
+    full = th.ones(1, 4)
+    th.testing.assert_close(n_step_sequence_targets(rewards, kept_on, full, values, 0.5, 9),
+                            th.tensor([[1 + 1 + 0.75 + 0.5 + 2.5, 2 + 1.5 + 1 + 5,
+                                        3 + 2 + 10, 4 + 20.0]]))
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 7])
+def test_n_step_targets_equal_the_sum_step_by_step(n: int) -> None:
+    rng = np.random.default_rng(n)
+    batch, length = 64, 6
+    ends = rng.integers(1, length + 3, size=batch)  # past `length`: the episode runs on
+    mask = (np.arange(length)[None, :] < ends[:, None]).astype(np.float32)
+    terminated = np.zeros((batch, length), np.float32)
+    last = ends - 1
+    cut = (last < length) & (rng.random(batch) < 0.5)  # the others were truncated there
+    terminated[np.flatnonzero(cut), last[cut]] = 1.0
+    rewards = rng.normal(size=(batch, length)).astype(np.float32) * mask
+    values = rng.normal(size=(batch, length)).astype(np.float32)
+    got = n_step_sequence_targets(*(th.as_tensor(x) for x in (rewards, terminated, mask, values)),
+                                  0.9, n)
+    expected = _n_step_by_hand(rewards, terminated, mask, values, 0.9, n)
+    np.testing.assert_allclose(got.numpy(), expected, rtol=1e-5, atol=1e-5)
+    if n == 1:
+        one_step = (rewards + 0.9 * (1 - terminated) * values) * mask
+        np.testing.assert_allclose(got.numpy(), one_step, rtol=1e-6, atol=1e-6)
+
+
+def test_n_step_model_trains_on_n_step_targets_and_keeps_n_after_loading(
+        tmp_path: Path) -> None:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # SB3's "n_steps is ignored" would be wrong here
+        model = _model(gamma=0.9, n_steps=3, double_q=True)
+        model.learn(200)
+        samples = model.replay_buffer.sample(32)
+        with th.no_grad():
+            q_target, _ = model.q_net_target(samples.observations)
+            q_online, _ = model.q_net(samples.observations)
+            best = q_online[:, 1:].argmax(-1, keepdim=True)
+            values = q_target[:, 1:].gather(-1, best).squeeze(-1)
+        q_all, _ = model.q_net(samples.observations)
+        targets = model.sequence_targets(samples, q_online_next=q_all[:, 1:].detach())
+        th.testing.assert_close(targets, n_step_sequence_targets(
+            samples.rewards, samples.terminated, samples.mask, values, 0.9, 3))
+        one_step = samples.rewards + 0.9 * (1 - samples.terminated) * values
+        assert not th.allclose(targets * samples.mask, one_step * samples.mask)
+        model.save(tmp_path / "model.zip")
+        loaded = LSTMDQN.load(tmp_path / "model.zip", env=model.get_env(), device="cpu")
+    assert loaded.n_steps == 3
+
+
 def test_double_q_target_picks_the_action_with_the_online_network() -> None:
     model = _model(double_q=True, gamma=0.5)
     model.learn(120)
@@ -252,6 +340,7 @@ def test_vectorised_envs_callbacks_and_tensorboard(tmp_path: Path) -> None:
     [
         ({"initial_state": "learned"}, "initial_state='learned'; allowed values"),
         ({"sequence_length": 0}, "sequence_length=0; allowed values"),
+        ({"n_steps": 0}, "n_steps=0; allowed values"),
         ({"loss": "l1"}, "loss='l1'; allowed values"),
         ({"n_opponent_actions": 3}, "only used with minimax=True"),
         ({"minimax": True, "n_opponent_actions": 0}, "n_opponent_actions=0"),
@@ -280,11 +369,12 @@ def test_recurrent_benchmark_rows() -> None:
 
 
 @pytest.mark.parametrize(
-    ("minimax", "double_q", "initial_state", "burn_in"),
-    [(True, True, "stored", 3), (True, False, "zero", 2), (False, True, "stored", 0)],
+    ("minimax", "double_q", "initial_state", "burn_in", "n_steps"),
+    [(True, True, "stored", 3, 1), (True, False, "zero", 2, 4), (False, True, "stored", 0, 1),
+     (True, True, "zero", 0, 3)],
 )
 def test_switch_combinations_train_to_finite_losses(
-    minimax: bool, double_q: bool, initial_state: str, burn_in: int
+    minimax: bool, double_q: bool, initial_state: str, burn_in: int, n_steps: int
 ) -> None:
     model = _model(
         opponent=True,
@@ -293,6 +383,7 @@ def test_switch_combinations_train_to_finite_losses(
         initial_state=initial_state,
         burn_in=burn_in,
         state_stride=2,
+        n_steps=n_steps,
     )
     model.learn(120)
     samples = model.replay_buffer.sample(8)
