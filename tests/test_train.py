@@ -169,3 +169,19 @@ def test_rounds_played_at_once(tmp_path: Path, dqn_run: RunPaths) -> None:
                          ("n_envs=0", "n_envs: expected a positive integer")):
         with pytest.raises(ConfigError, match=message):
             _config(extra=[bad])
+
+
+@pytest.mark.parametrize("algo", ["dqn", "lstm_dqn"])
+def test_n_step_run_trains_and_loads_as_an_n_step_model(algo: str, tmp_path: Path) -> None:
+    import warnings
+
+    from benchmark.experiments.runs import load_model
+
+    paths = RunPaths(tmp_path / "run")
+    train_run(_config(algo, ["n_steps=3", "timesteps=800", "evaluation.rounds=2"]), paths)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message=r"`n_steps")  # SB3's wrong "ignored" warning
+        model = load_model(paths, paths.checkpoint(800))
+    assert model.n_steps == 3
+    if algo == "dqn":  # SB3's n-step buffer; the recurrent buffer reads n_steps at training
+        assert model.replay_buffer_kwargs["n_steps"] == 3

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -169,7 +170,11 @@ def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str =
     paths = run if isinstance(run, RunPaths) else RunPaths(Path(run))
     config = paths.load_config()
     cls = algos.ALGOS[config.algo].algorithm_class(config.minimax)
-    return cls.load(str(checkpoint), device=device)
+    with warnings.catch_warnings():
+        # A model trained with n-step returns stores SB3's n-step buffer class, and SB3 warns on
+        # loading it that n_steps "is ignored": it is not, the class is the n-step one.
+        warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored")
+        return cls.load(str(checkpoint), device=device)
 
 
 def game_arguments(config: RunConfig, fixed_posture: bool = False) -> dict[str, Any]:
