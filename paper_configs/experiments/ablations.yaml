@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_nstep5, combined_postures_easy_first_n8_seq20_nstep5]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_nstep5, combined_postures_easy_first_n8_seq20_nstep5, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -339,3 +339,41 @@ variants:
       sequence_length: 20
       train_freq: 25
       n_steps: 5
+
+  # ---- round 11, fixed after round 10's Double DQN runs and before any of these ran. A
+  # checkpoint of round 10 (Double DQN, seed 0 at 300,000) traced against the expert from
+  # fig9c: the expert bleeds to 80-150 m/s and turns inside red, which holds 366 m/s; red
+  # takes two hits and the round times out. Without lift and drag a 9 g turn at the 80 m/s
+  # floor has a 73 m radius, so slowing down beats any position (docs/reading.md §2,
+  # energy). The lift limit and drag on top of the default reading (round 6; round 9's
+  # recurrent update). This changes the game, the opponents' included: the experts still
+  # beat `straight` in 100 of 100 rounds from every posture under it and expert vs expert
+  # stays even (48-46 from fig9c; bare 51-37). DQN, Double DQN and LSTM-DQN-HER, 3 seeds,
+  # compared with the default reading's runs at equal decisions on win % all, against
+  # `straight` and against the expert.
+  combined_postures_easy_first_n8_energy:
+    description: combined_postures_easy_first_n8 with lift limit and drag (DQN, Double DQN)
+    algorithms: [dqn, ddqn]
+    compared_with: [combined_postures_easy_first_n8]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+  combined_postures_easy_first_n8_seq20_energy:
+    description: combined_postures_easy_first_n8_seq20_long with lift limit and drag (LSTM-DQN-HER)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_long]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
