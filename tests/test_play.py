@@ -66,3 +66,36 @@ def test_bad_arguments_are_named(capsys: pytest.CaptureFixture[str]) -> None:
     assert "invalid choice" in capsys.readouterr().err
     assert main(["play", "--rounds", "2", "--acmi", "x.acmi", "--acmi-round", "5"]) == 2
     assert "--acmi-round" in capsys.readouterr().err
+    assert main(["play", "--rounds", "2", "--trace", "x.csv", "--trace-round", "2"]) == 2
+    assert "--trace-round must be in 0..1" in capsys.readouterr().err
+
+
+def test_trace_is_the_round_played_decision_by_decision(tmp_path: Path) -> None:
+    import pandas as pd
+
+    from benchmark.matches.trace import TRACE_COLUMNS
+    from envs.layout import MANEUVER_NAMES
+
+    path = tmp_path / "round.csv"
+    assert main(["play", "--scenario", "fig9c", "--red", "expert", "--blue", "straight",
+                 "--rounds", "3", "--trace", str(path), "--trace-round", "2"]) == 0
+    trace = pd.read_csv(path)
+    played = play_match("fig9c", "expert", "straight", rounds=3, seed=0)
+    assert tuple(trace.columns) == TRACE_COLUMNS
+    # one row per decision of round 2, one second apart, ending when the round ended
+    assert len(trace) == int(np.ceil(played.length_s[2] - 1e-9))
+    np.testing.assert_allclose(np.diff(trace["time_s"].to_numpy())[:-1], 1.0, atol=1e-9)
+    assert trace["time_s"].iloc[-1] == pytest.approx(played.length_s[2])
+    assert (trace["outcome"].iloc[:-1] == "ongoing").all()
+    assert trace["outcome"].iloc[-1] == ("ongoing", "red_win", "blue_win", "draw")[
+        played.outcome[2]]
+    assert trace["red_hits"].sum() == played.hits[2, 0]
+    assert trace["blue_hits"].sum() == played.hits[2, 1]
+    assert set(trace["red_action"]) <= set(MANEUVER_NAMES)
+    assert (trace["blue_action"] == "steady").all()  # `straight` flies trim throughout
+    # health counts down by the opponent's hits
+    assert (3 - trace["blue_health"]).equals(trace["red_hits"].cumsum())
+    # tracing does not change the match
+    traced = play_match("fig9c", "expert", "straight", rounds=3, seed=0, trace_round=2)
+    np.testing.assert_array_equal(traced.outcome, played.outcome)
+    np.testing.assert_array_equal(traced.length_s, played.length_s)

@@ -30,6 +30,7 @@ from benchmark.matches.play import (
     with_posture,
 )
 from benchmark.matches.run_postures import build_runs_postures_report
+from benchmark.matches.trace import write_trace
 from envs.experts import EXPERT_NAMES
 from envs.files import write_atomic
 from envs.layout import BLUE, RED
@@ -97,6 +98,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--acmi-round", type=int, default=0, help="which round --acmi writes")
     parser.add_argument("--acmi-rate", type=float, default=10.0,
                         help="frames per second --acmi writes (default 10; 1 = one per decision)")
+    parser.add_argument("--trace", default=None, metavar="CSV",
+                        help="write one round decision by decision (manoeuvres, range, angles, "
+                             "both aircraft's states, health, red's reward terms) as CSV")
+    parser.add_argument("--trace-round", type=int, default=0,
+                        help="which round --trace writes")
     parser.add_argument("--json", default=None,
                         help="also write the summary as JSON to this path ('-' for stdout)")
     parser.add_argument("--report", default=None,
@@ -155,10 +161,12 @@ def run(args: argparse.Namespace) -> int:
         return _write_report("--runs-report", args.runs_report,
                              lambda: build_runs_postures_report(args.runs, args.groups, command,
                                                                 args.rounds, args.seed))
-    if args.acmi and not 0 <= args.acmi_round < args.rounds:
-        print(f"bench play: --acmi-round must be in 0..{args.rounds - 1}, got "
-              f"{args.acmi_round}", file=sys.stderr)
-        return 2
+    for flag, wanted, value in (("--acmi-round", args.acmi, args.acmi_round),
+                                ("--trace-round", args.trace, args.trace_round)):
+        if wanted and not 0 <= value < args.rounds:
+            print(f"bench play: {flag} must be in 0..{args.rounds - 1}, got {value}",
+                  file=sys.stderr)
+            return 2
     aircraft = None
     agents = [(flag, spec) for flag, spec in (("--red", args.red), ("--blue", args.blue))
               if is_agent(spec)]
@@ -201,6 +209,7 @@ def run(args: argparse.Namespace) -> int:
         scenario, players[RED], players[BLUE], args.rounds, args.seed,
         record_round=args.acmi_round if args.acmi else None, backend=args.backend,
         record_rate_hz=args.acmi_rate, aircraft=aircraft,
+        trace_round=args.trace_round if args.trace else None,
     )
     if args.json == "-":
         print(json.dumps(result.summary(), indent=2))
@@ -215,5 +224,9 @@ def run(args: argparse.Namespace) -> int:
             title=f"{result.scenario} round {args.acmi_round}: red {result.red} vs blue "
                   f"{result.blue}",
         )
+        print(f"wrote {path}", file=sys.stderr if args.json == "-" else sys.stdout)
+    if args.trace:
+        assert result.trace is not None
+        path = write_trace(args.trace, result.trace)
         print(f"wrote {path}", file=sys.stderr if args.json == "-" else sys.stdout)
     return 0

@@ -8,6 +8,7 @@ draws from its own stream derived from the same seed, so a seed fixes every numb
     bench play --scenario fig9a --red expert --blue evade --acmi round0.acmi --json -
     bench play --report reports/experts.md      # regenerate the experts report
     bench play --red agent:agents/her --blue expert   # a kept agent (benchmark.matches.agents)
+    bench play --red agent:agents/her --blue straight --trace round0.csv   # decision by decision
 
 ``--report`` plays the whole match-up table of ``reports/experts.md`` (red ``expert``
 against every built-in opponent from each posture, and the kill rates of expert match-ups
@@ -26,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from benchmark.matches.agents import Agent, load_agent
+from benchmark.matches.trace import RoundTrace
 from benchmark.reporting.report_file import markdown_table
 from envs.core import DogfightCore
 from envs.experts import ExpertTuning, Opponent, make_opponent
@@ -70,6 +72,7 @@ class MatchResult:
     hits: np.ndarray  # (N, 2) hits scored by red, blue
     wall_s: float = 0.0
     record: Any = field(default=None, repr=False)  # tacview RoundRecord of one round
+    trace: RoundTrace | None = field(default=None, repr=False)  # per-decision table of one
 
     @property
     def rounds(self) -> int:
@@ -165,18 +168,22 @@ def play_match(
     backend: str = "numba",
     record_rate_hz: float = 10.0,
     aircraft: Any = None,
+    trace_round: int | None = None,
 ) -> MatchResult:
     """Play ``rounds`` rounds at once; red and blue are expert names, ``agent:PATH``,
     callables or opponent objects (see :func:`make_player`).
 
     ``record_round`` keeps that round as a Tacview record at ``record_rate_hz`` frames per
-    second (``envs.round_recorder``). ``aircraft`` replaces the scenario's own limits.
+    second (``envs.round_recorder``). ``trace_round`` keeps a per-decision table of that
+    round (``benchmark.matches.trace``). ``aircraft`` replaces the scenario's own limits.
     """
 
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
     if record_round is not None and not 0 <= record_round < rounds:
         raise ValueError(f"the recorded round must be in 0..{rounds - 1}, got {record_round}")
+    if trace_round is not None and not 0 <= trace_round < rounds:
+        raise ValueError(f"the traced round must be in 0..{rounds - 1}, got {trace_round}")
     if isinstance(scenario, str):
         scenario = resolve_scenario(scenario, weapon_zone)
     elif weapon_zone is not None:
@@ -192,13 +199,17 @@ def play_match(
     recorder = (
         RoundRecorder(core, record_round, record_rate_hz) if record_round is not None else None
     )
+    trace = RoundTrace(trace_round) if trace_round is not None else None
     hits = np.zeros((rounds, 2), dtype=np.int64)
     while not core.done.all():
         red_action, blue_action = players[RED].act(core, RED), players[BLUE].act(core, BLUE)
+        was_done = bool(core.done[trace_round]) if trace is not None else True
         result = core.step(red_action, blue_action)
         hits += result.hits
         if recorder is not None:
             recorder.add(result, red_action, blue_action)
+        if trace is not None:
+            trace.add(core, result, red_action, blue_action, was_done)
     return MatchResult(
         scenario=scenario.name,
         red=_label(players[RED] if is_agent(red) else red),
@@ -211,6 +222,7 @@ def play_match(
         hits=hits,
         wall_s=time.perf_counter() - start,
         record=recorder.record() if recorder is not None else None,
+        trace=trace,
     )
 
 
