@@ -20,6 +20,7 @@ default:
   description: >-
     the ablations' reading: round 6 (combined_postures_easy_first_n8) for every algorithm,
     with round 8's recurrent update (20-decision sequences, a gradient step per 200 decisions)
+    and round 11's aircraft (lift limit and drag)
   set:
     # INTERPRETATION (SPEC §4): own attitude, the signed line of sight and the opponent's
     # velocity in own axes. The 14 unsigned values cannot tell a target on the left from one
@@ -62,6 +63,14 @@ default:
     # (DQN); the best feed-forward reading measured (DDQN 57 [49, 66] win % all at 300,000).
     # Epsilon keeps Table 3's decay over 30 % of the run (round 6: the first 15,000 decisions).
     n_envs: 8
+    # INTERPRETATION (SPEC §2, energy): the lift limit (n_z max falls with speed below the
+    # corner speed) and drag (induced drag bleeds speed in hard turns), for both aircraft and
+    # so for every opponent too. Without them a 9 g turn at the 80 m/s floor has a 73 m
+    # radius and the expert wins by slowing down. Rows `_energy` against round 6 (at
+    # 300,000): +18 [+11, +26] Double DQN (36 [12, 59] win % against the expert, from 1),
+    # and `_seq20_energy` against `_seq20_long` for LSTM-DQN-HER; adopted by the rule fixed
+    # with round 11 (ablations.yaml): a row moves up and none moves down.
+    aircraft.energy.enabled: true
   algorithms:
     # INTERPRETATION: Table 3's one-env frequency of the recurrent gradient step (one per 200
     # decisions: train_freq 25 at 8 envs) on 20-decision sequences instead of 100. Rows

@@ -55,11 +55,11 @@ def test_the_figures_default_to_the_ablations_reading_and_ablations_to_the_paper
 
 
 @pytest.mark.parametrize(("algo", "variant"), [
-    ("dqn", "combined_postures_easy_first_n8"),
-    ("ddqn", "combined_postures_easy_first_n8"),
-    ("dueling_dqn", "combined_postures_easy_first_n8"),
-    ("lstm_dqn", "combined_postures_easy_first_n8_seq20_long"),
-    ("lstm_dqn_her", "combined_postures_easy_first_n8_seq20_long"),
+    ("dqn", "combined_postures_easy_first_n8_energy"),
+    ("ddqn", "combined_postures_easy_first_n8_energy"),
+    ("dueling_dqn", "combined_postures_easy_first_n8_energy"),
+    ("lstm_dqn", "combined_postures_easy_first_n8_seq20_energy"),
+    ("lstm_dqn_her", "combined_postures_easy_first_n8_seq20_energy"),
 ])
 def test_the_default_reading_is_the_ablated_one(algo: str, variant: str) -> None:
     """Everything but the budget and epsilon's schedule (a fraction of the run: Table 3's
