@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_nstep5, combined_postures_easy_first_n8_seq20_nstep5, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -350,7 +350,10 @@ variants:
   # beat `straight` in 100 of 100 rounds from every posture under it and expert vs expert
   # stays even (48-46 from fig9c; bare 51-37). DQN, Double DQN and LSTM-DQN-HER, 3 seeds,
   # compared with the default reading's runs at equal decisions on win % all, against
-  # `straight` and against the expert.
+  # `straight` and against the expert. The rule for the default reading was written after
+  # the Double DQN runs and the first LSTM-DQN-HER run had finished, before the rest: the
+  # energy model joins the default if one algorithm's win % all moves up and none moves
+  # down (a game rule is one for every algorithm, or Fig. 11 compares different games).
   combined_postures_easy_first_n8_energy:
     description: combined_postures_easy_first_n8 with lift limit and drag (DQN, Double DQN)
     algorithms: [dqn, ddqn]
