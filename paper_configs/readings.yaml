@@ -66,10 +66,11 @@ default:
     # INTERPRETATION (SPEC §2, energy): the lift limit (n_z max falls with speed below the
     # corner speed) and drag (induced drag bleeds speed in hard turns), for both aircraft and
     # so for every opponent too. Without them a 9 g turn at the 80 m/s floor has a 73 m
-    # radius and the expert wins by slowing down. Rows `_energy` against round 6 (at
+    # radius and the expert wins by slowing down. Row `_energy` against round 6 (both at
     # 300,000): +18 [+11, +26] Double DQN (36 [12, 59] win % against the expert, from 1),
-    # and `_seq20_energy` against `_seq20_long` for LSTM-DQN-HER; adopted by the rule fixed
-    # with round 11 (ablations.yaml): a row moves up and none moves down.
+    # +5 [-42, +51] DQN; row `_seq20_energy` against `_seq20_long`: -3 [-16, +10]
+    # LSTM-DQN-HER. Adopted by the rule fixed with round 11 (ablations.yaml): one row moves
+    # up and none moves down.
     aircraft.energy.enabled: true
   algorithms:
     # INTERPRETATION: Table 3's one-env frequency of the recurrent gradient step (one per 200
