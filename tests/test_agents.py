@@ -366,6 +366,12 @@ def test_bench_report_keeps_the_best_evaluated_checkpoint(runs: dict[str, RunPat
     assert kept_again[["agent", "decisions"]].values.tolist() == [["fig11/dqn", 150]]
     assert load_agent(tmp_path / "agents" / "fig11" / "dqn").info["timesteps"] == 150
     assert "fig11/dqn" in (tmp_path / "agents" / "README.md").read_text()
+    # an agent another report kept (another experiment) stays listed in the index
+    shutil.copytree(tmp_path / "agents" / "fig11" / "dqn", tmp_path / "agents" / "other" / "dqn")
+    kept_third = keep_agents(load_results(root), tmp_path / "agents")
+    assert kept_third["agent"].tolist() == ["fig11/dqn"]
+    index = (tmp_path / "agents" / "README.md").read_text()
+    assert "fig11/dqn" in index and "other/dqn" in index
 
 
 def test_bench_play_plays_an_agent_in_its_own_game_by_default(

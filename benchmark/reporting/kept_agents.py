@@ -22,6 +22,8 @@ from benchmark.reporting.tables import to_markdown
 from envs.files import write_atomic
 
 SELECTION_OPPONENT = "expert"
+AGENT_COLUMNS: tuple[str, ...] = ("agent", "algo", "scenario", "seed", "decisions",
+                                  "win vs expert", "mean win, every opponent", "size (kB)")
 
 
 def ranked_checkpoints(results: Results) -> pd.DataFrame:
@@ -58,7 +60,8 @@ def _kept(directory: Path) -> tuple[int, int] | None:
 
 def keep_agents(results: Results, out: Path | str) -> pd.DataFrame:
     """Export the best checkpoint of each (experiment, algo) under ``out`` as
-    ``<experiment>/<algo>/`` and write ``out/README.md`` listing them.
+    ``<experiment>/<algo>/`` and write ``out/README.md`` listing every agent kept there
+    (:func:`agents_index`); returns the rows of the agents this call kept.
 
     A checkpoint no longer on disk (results kept without their models) is passed over,
     unless it is the agent already kept there: that one stays, so a report built from
@@ -66,7 +69,7 @@ def keep_agents(results: Results, out: Path | str) -> pd.DataFrame:
     out = Path(out)
     paths = {(r.experiment, r.algo, r.scenario, int(r.seed)): Path(r.path)
              for r in results.runs.itertuples()}
-    rows = []
+    kept: list[Path] = []
     for (experiment, algo), candidates in ranked_checkpoints(results).groupby(
             ["experiment", "algo"], sort=True):
         directory = out / experiment / algo
@@ -81,12 +84,8 @@ def keep_agents(results: Results, out: Path | str) -> pd.DataFrame:
                 break
         else:
             continue
-        rows.append({"agent": f"{experiment}/{algo}", "algo": algo,
-                     "scenario": row.scenario, "seed": int(row.seed),
-                     "decisions": int(row.timesteps), "win vs expert": row.win_vs_expert,
-                     "mean win, every opponent": row.win_all,
-                     "size (kB)": round((target / "model.zip").stat().st_size / 1000)})
-    table = pd.DataFrame(rows)
+        kept.append(target)
+    table = agents_index(out)
     if not table.empty:
         lines = ["# Kept agents", "",
                  "The best evaluated checkpoint of each experiment and algorithm (highest win "
@@ -95,7 +94,37 @@ def keep_agents(results: Results, out: Path | str) -> pd.DataFrame:
                  "it: `bench play --scenario fig9c --red agent:reports/agents/<agent> "
                  "--blue expert`.", "", to_markdown(table), ""]
         write_atomic(out / "README.md", "\n".join(lines))
-    return table
+    return table[table["agent"].isin({_name(out, path) for path in kept})].reset_index(
+        drop=True)
 
 
-__all__ = ["keep_agents", "ranked_checkpoints"]
+def agents_index(out: Path | str) -> pd.DataFrame:
+    """One row per agent directory under ``out`` (``<experiment>/<algo>/``), kept by this
+    report or an earlier one (a report of some experiments keeps the others' rows), with
+    the win rates of the checkpoint's stored evaluation."""
+    out = Path(out)
+    rows = []
+    for info_path in sorted(out.glob(f"*/*/{AGENT_FILE}")):
+        directory = info_path.parent
+        if not (directory / MODEL_FILE).is_file():
+            continue
+        info = read_json(info_path)
+        opponents = (info.get("evaluation") or {}).get("opponents", {})
+        rounds = (info.get("evaluation") or {}).get("rounds")
+        rates = {name: result["wins"] / rounds for name, result in opponents.items()
+                 if rounds}
+        rows.append({"agent": _name(out, directory), "algo": info["algo"],
+                     "scenario": info["scenario"], "seed": int(info["seed"]),
+                     "decisions": int(info["timesteps"]),
+                     "win vs expert": rates.get(SELECTION_OPPONENT),
+                     "mean win, every opponent": (sum(rates.values()) / len(rates)
+                                                  if rates else None),
+                     "size (kB)": round((directory / MODEL_FILE).stat().st_size / 1000)})
+    return pd.DataFrame(rows, columns=AGENT_COLUMNS)
+
+
+def _name(out: Path, directory: Path) -> str:
+    return directory.relative_to(out).as_posix()
+
+
+__all__ = ["agents_index", "keep_agents", "ranked_checkpoints"]
