@@ -69,6 +69,9 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_gs4 ablations.combined_postures_easy_first_n8_seq20
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_9.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_seq20_long
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_11.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_energy \
+		ablations.combined_postures_easy_first_n8_seq20_energy
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference
