@@ -72,7 +72,7 @@ class MatchResult:
     hits: np.ndarray  # (N, 2) hits scored by red, blue
     wall_s: float = 0.0
     record: Any = field(default=None, repr=False)  # tacview RoundRecord of one round
-    trace: RoundTrace | None = field(default=None, repr=False)  # per-decision table of one
+    trace: RoundTrace | None = field(default=None, repr=False)  # one round, decision by decision
 
     @property
     def rounds(self) -> int:
