@@ -160,6 +160,16 @@ def _n_step_by_hand(rewards: np.ndarray, terminated: np.ndarray, mask: np.ndarra
     return out
 
 
+def _double_q_next_values(model: LSTMDQN, samples: Any) -> tuple[th.Tensor, th.Tensor]:
+    """The online network's Q of ``o_<=t+1`` and, by hand, the double-Q value of each next
+    observation: the target network's Q of the online network's best action."""
+    with th.no_grad():
+        q_online, _ = model.q_net(samples.observations)
+        q_target, _ = model.q_net_target(samples.observations)
+    best = q_online[:, 1:].argmax(-1, keepdim=True)
+    return q_online[:, 1:], q_target[:, 1:].gather(-1, best).squeeze(-1)
+
+
 def test_n_step_targets_of_a_hand_solved_sequence() -> None:
     rewards = th.tensor([[1.0, 2.0, 3.0, 4.0]])
     values = th.tensor([[10.0, 20.0, 30.0, 40.0]])  # V(o_1) .. V(o_4)
@@ -209,13 +219,8 @@ def test_n_step_model_trains_on_n_step_targets_and_keeps_n_after_loading(
         model = _model(gamma=0.9, n_steps=3, double_q=True)
         model.learn(200)
         samples = model.replay_buffer.sample(32)
-        with th.no_grad():
-            q_target, _ = model.q_net_target(samples.observations)
-            q_online, _ = model.q_net(samples.observations)
-            best = q_online[:, 1:].argmax(-1, keepdim=True)
-            values = q_target[:, 1:].gather(-1, best).squeeze(-1)
-        q_all, _ = model.q_net(samples.observations)
-        targets = model.sequence_targets(samples, q_online_next=q_all[:, 1:].detach())
+        q_online_next, values = _double_q_next_values(model, samples)
+        targets = model.sequence_targets(samples, None, q_online_next)
         th.testing.assert_close(targets, n_step_sequence_targets(
             samples.rewards, samples.terminated, samples.mask, values, 0.9, 3))
         one_step = samples.rewards + 0.9 * (1 - samples.terminated) * values
@@ -229,14 +234,9 @@ def test_double_q_target_picks_the_action_with_the_online_network() -> None:
     model = _model(double_q=True, gamma=0.5)
     model.learn(120)
     samples = model.replay_buffer.sample(8)
-    with th.no_grad():
-        q_online, _ = model.q_net(samples.observations)
-        q_target, _ = model.q_net_target(samples.observations)
-        best = q_online[:, 1:].argmax(-1, keepdim=True)
-        expected = samples.rewards + 0.5 * (1 - samples.terminated) * q_target[:, 1:].gather(
-            -1, best
-        ).squeeze(-1)
-    th.testing.assert_close(model.sequence_targets(samples, None, q_online[:, 1:]), expected)
+    q_online_next, values = _double_q_next_values(model, samples)
+    expected = samples.rewards + 0.5 * (1 - samples.terminated) * values
+    th.testing.assert_close(model.sequence_targets(samples, None, q_online_next), expected)
 
 
 def test_minimax_trains_with_the_solver_and_acts_with_the_maximin_strategy(
