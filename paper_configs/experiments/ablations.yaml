@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_tf6, combined_postures_easy_first_n8_seq20_energy_stored]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -355,8 +355,8 @@ variants:
   # energy model joins the default if one algorithm's win % all moves up and none moves
   # down (a game rule is one for every algorithm, or Fig. 11 compares different games).
   combined_postures_easy_first_n8_energy:
-    description: combined_postures_easy_first_n8 with lift limit and drag (DQN, Double DQN)
-    algorithms: [dqn, ddqn]
+    description: combined_postures_easy_first_n8 with lift limit and drag (DQN, Double DQN; Dueling DQN in round 12)
+    algorithms: [dqn, ddqn, dueling_dqn]
     compared_with: [combined_postures_easy_first_n8]
     set:
       <<: *combined
@@ -367,8 +367,8 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
   combined_postures_easy_first_n8_seq20_energy:
-    description: combined_postures_easy_first_n8_seq20_long with lift limit and drag (LSTM-DQN-HER)
-    algorithms: [lstm_dqn_her]
+    description: combined_postures_easy_first_n8_seq20_long with lift limit and drag (LSTM-DQN-HER; LSTM-DQN in round 12)
+    algorithms: [lstm_dqn, lstm_dqn_her]
     compared_with: [combined_postures_easy_first_n8_seq20_long]
     set:
       <<: *combined
@@ -380,3 +380,48 @@ variants:
       sequence_length: 20
       train_freq: 25
       aircraft.energy.enabled: true
+
+  # ---- round 12, fixed after round 11 and before any of it ran. Under the default reading
+  # (round 11's energy rows) LSTM-DQN-HER wins 1 [0, 4] % against the expert and 0 against
+  # `straight` at 300,000 decisions, where Double DQN wins 36 and 94. Its update takes a
+  # gradient step per 200 decisions (1,500 in a run) where Double DQN's takes one per 32
+  # (9,375), and every replayed sequence starts from a zero recurrent state although the
+  # acting network's state 20 decisions into a round is not zero. One change at a time on
+  # `_seq20_energy` (the default reading's LSTM-DQN-HER): (a) a gradient step per 48
+  # decisions (train_freq 6 at 8 envs: 6,250 steps, 4.2x); (b) the sequence's initial state
+  # stored from acting (R2D2; kept every 10 decisions and replayed from there without
+  # gradient) instead of zero. 3 seeds, compared with `_seq20_energy` at equal decisions on
+  # win % all, against `straight` and against the expert. Rule, written with the round: a
+  # change joins the default reading's recurrent update (both recurrent algorithms) if
+  # LSTM-DQN-HER's win % all interval of the difference lies above 0. Dueling DQN and
+  # LSTM-DQN were added to round 11's variants (the default reading's rows for them, which
+  # round 11 did not run); no rule rests on them.
+  combined_postures_easy_first_n8_seq20_energy_tf6:
+    description: combined_postures_easy_first_n8_seq20_energy with a gradient step per 48 decisions (LSTM-DQN-HER)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 6
+      aircraft.energy.enabled: true
+  combined_postures_easy_first_n8_seq20_energy_stored:
+    description: combined_postures_easy_first_n8_seq20_energy with each sequence starting from the acting network's stored state (LSTM-DQN-HER)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      initial_state: stored
