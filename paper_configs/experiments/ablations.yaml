@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_tf6, combined_postures_easy_first_n8_seq20_energy_stored]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_tf6, combined_postures_easy_first_n8_seq20_energy_stored, combined_postures_easy_first_n8_seq20_energy_no_minimax]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -395,7 +395,11 @@ variants:
   # change joins the default reading's recurrent update (both recurrent algorithms) if
   # LSTM-DQN-HER's win % all interval of the difference lies above 0. Dueling DQN and
   # LSTM-DQN were added to round 11's variants (the default reading's rows for them, which
-  # round 11 did not run); no rule rests on them.
+  # round 11 did not run); no rule rests on them. (c), added while the first runs of (a)
+  # and (b) were training, before any result of them was seen: LSTM-DQN-HER without the
+  # minimax head (HER on LSTM-DQN), so that LSTM-DQN, (c) and `_seq20_energy` separate the
+  # paper's two additions to LSTM-DQN, relabelled goals and the head of Algorithm 2. No rule
+  # rests on (c): the head is part of the paper's method, not of a reading.
   combined_postures_easy_first_n8_seq20_energy_tf6:
     description: combined_postures_easy_first_n8_seq20_energy with a gradient step per 48 decisions (LSTM-DQN-HER)
     algorithms: [lstm_dqn_her]
@@ -425,3 +429,18 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       initial_state: stored
+  combined_postures_easy_first_n8_seq20_energy_no_minimax:
+    description: combined_postures_easy_first_n8_seq20_energy without the minimax head (LSTM-DQN-HER; HER on LSTM-DQN)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: false
