@@ -84,7 +84,10 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
         f"its run learned, from each of the paper's postures ({', '.join(POSTURES)}), "
         f"{rounds} rounds seeded {seed}..{seed + rounds - 1} per opponent; a seed's score is "
         "the mean over those checkpoints, and each cell the mean over seeds with a Student-t "
-        "95 % interval. Kills: wins by shooting (the others are the opponent crashing).", "",
+        "95 % interval. Kills: wins by shooting (the others are the opponent crashing). "
+        "Against `straight`, which draws nothing from the seed, a greedy checkpoint's "
+        "rounds from one posture mostly end alike, so its score there is near 0 or 100 "
+        "(docs/reading.md, what 100 rounds from a fixed posture measure).", "",
     ]
     for (group, algo), group_runs in by_group.items():
         scores = [score_run(run, opponents, rounds, seed, progress) for run in group_runs]
