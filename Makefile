@@ -72,6 +72,10 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_11.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_12.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_seq20_energy_tf6 \
+		ablations.combined_postures_easy_first_n8_seq20_energy_stored \
+		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference

@@ -70,7 +70,9 @@ default:
     # 300,000): +18 [+11, +26] Double DQN (36 [12, 59] win % against the expert, from 1),
     # +5 [-42, +51] DQN; row `_seq20_energy` against `_seq20_long`: -3 [-16, +10]
     # LSTM-DQN-HER. Adopted by the rule fixed with round 11 (ablations.yaml): one row moves
-    # up and none moves down.
+    # up and none moves down. Round 12 measured the other two (no rule rests on them):
+    # `_energy` Dueling DQN -5 [-41, +30] against round 6, `_seq20_energy` LSTM-DQN
+    # +21 [+5, +36] against `_seq20_long` (48 [24, 73] win % against the expert).
     aircraft.energy.enabled: true
   algorithms:
     # INTERPRETATION: Table 3's one-env frequency of the recurrent gradient step (one per 200
@@ -78,5 +80,9 @@ default:
     # `combined_postures_easy_first_n8_seq20` (+25 [+12, +38] LSTM-DQN, +19 [+12, +26]
     # LSTM-DQN-HER at 150,000 decisions) and `_seq20_long` (at 300,000: +26 [+13, +40]
     # LSTM-DQN-HER, +12 [-2, +26] LSTM-DQN), both against round 6.
+    # Round 12 (ablations.yaml), on top of round 11's aircraft, against `_seq20_energy` at
+    # 300,000 decisions, LSTM-DQN-HER: a gradient step per 48 decisions (`_seq20_energy_tf6`)
+    # +5 [-7, +18] and the stored initial state (`_seq20_energy_stored`) +8 [-3, +18]. Neither
+    # interval lies above 0, so by the rule fixed with the round neither joins this reading.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}

@@ -24,7 +24,7 @@ evaluation:
   seed: 0
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
-keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_tf6, combined_postures_easy_first_n8_seq20_energy_stored, combined_postures_easy_first_n8_seq20_energy_no_minimax]
+keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
