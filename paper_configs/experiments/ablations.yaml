@@ -444,3 +444,30 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       minimax: false
+
+  # ---- round 13, fixed after round 12 and before it ran. Under the default reading
+  # LSTM-DQN wins 48 [24, 73] % against the expert and HER on it (round 12's (c), no minimax
+  # head) 3 [0, 7]; the two configs differ only in the Goal env (the desired goal appended
+  # to the observation, the goal bonus in the reward) and the relabelling, which replaces
+  # the goal of 4 in 5 replayed sequences (n_sampled_goal 4) by one achieved later, so the
+  # Q-function sees the real goal, the one it acts on in evaluation, in a fifth of its data.
+  # (d): (c) with n_sampled_goal 0: the Goal env without relabelling. 3 seeds, compared with
+  # (c) and with LSTM-DQN at equal decisions on win % against the expert and win % all. If
+  # (d) is near LSTM-DQN the relabelling is the cost; if near (c), the goal input and bonus.
+  # No rule rests on it (HER is part of the paper's method).
+  combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel:
+    description: combined_postures_easy_first_n8_seq20_energy_no_minimax with no relabelled sequences (LSTM-DQN on the Goal env)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_no_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: false
+      n_sampled_goal: 0
