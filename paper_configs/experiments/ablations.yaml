@@ -471,3 +471,30 @@ variants:
       aircraft.energy.enabled: true
       minimax: false
       n_sampled_goal: 0
+
+  # ---- round 14, fixed after round 13 and before it ran. Round 13 put most of HER's cost
+  # against the expert on relabelling, by point estimate, with intervals over 3 seeds that
+  # span 0; every recurrent row's interval against the expert is about 50 points wide. The
+  # paper gives no relabelling ratio: k = 4 (4 in 5 sampled sequences relabelled) is ours
+  # (docs/reading.md, HER k). (e): the default reading's LSTM-DQN-HER, minimax head
+  # included, with k = 1 (1 in 2 relabelled), 5 seeds. Rule, written with the round: k = 1
+  # replaces k = 4 in the default reading if LSTM-DQN-HER's win % all interval of the
+  # difference against `_seq20_energy` at 5 seeds lies above 0. Seeds 3 and 4 are added to
+  # `_seq20_energy` (LSTM-DQN and LSTM-DQN-HER), to round 12's (c) and round 13's (d), and
+  # to `_energy` (DQN, Double DQN, Dueling DQN), so that every default-reading row and the
+  # split of HER's cost rest on 5 seeds. No other rule rests on this round.
+  combined_postures_easy_first_n8_seq20_energy_k1:
+    description: combined_postures_easy_first_n8_seq20_energy with one relabelled goal in two sampled sequences (LSTM-DQN-HER, n_sampled_goal 1)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      n_sampled_goal: 1
