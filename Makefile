@@ -61,7 +61,8 @@ reproduce: check-lock $(STAMP)
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench report --runs runs --out reports --only ablations
-	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents
+	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents \
+		--perturbed
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_rounds_7_8.md --runs runs \
@@ -71,11 +72,14 @@ ablations: check-lock $(STAMP)
 		--groups ablations.combined_postures_easy_first_n8_seq20_long
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_11.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_energy \
-		ablations.combined_postures_easy_first_n8_seq20_energy
+		ablations.combined_postures_easy_first_n8_seq20_energy --perturbed
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_12.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy_tf6 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_stored \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_rounds_13_14.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel \
+		ablations.combined_postures_easy_first_n8_seq20_energy_k1
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference

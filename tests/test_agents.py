@@ -447,11 +447,22 @@ def test_agents_report_plays_every_agent_from_every_posture(
     assert "no kept agent" in capsys.readouterr().err
 
 
+def _refuse_to_play(*args: object) -> None:
+    raise AssertionError("a match kept in the run was played again")
+
+
+def tables(text: str) -> list[str]:
+    """A report's table rows (its header holds the date and the wall time)."""
+    return [line for line in text.splitlines() if line.startswith("|")]
+
+
 def test_runs_report_scores_the_final_checkpoints_from_every_posture(
         runs: dict[str, RunPaths], kept: dict[str, Path], tmp_path: Path,
-        capsys: pytest.CaptureFixture[str]) -> None:
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     """`bench play --runs-report`: a finished run's final checkpoint (here its last of two)
-    scores what `bench play --posture` gives the same checkpoint kept as an agent."""
+    scores what `bench play --posture` (and `--perturbed`) gives the same checkpoint kept
+    as an agent, and its scores are kept in the run, so a second report replays nothing."""
+    from benchmark.matches import run_postures
     from benchmark.matches.play import POSTURES
     from benchmark.matches.run_postures import RUN_OPPONENTS, final_checkpoints
 
@@ -460,19 +471,29 @@ def test_runs_report_scores_the_final_checkpoints_from_every_posture(
     root, group = run.root.parents[3], run.root.parts[-4]
     report = tmp_path / "runs.md"
     assert main(["play", "--runs-report", str(report), "--runs", str(root),
-                 "--groups", group, "--rounds", "3"]) == 0
+                 "--groups", group, "--rounds", "3", "--perturbed"]) == 0
     capsys.readouterr()
     text = report.read_text()
     assert f"## {group} / dqn" in text and "lstm_dqn_her" not in text.split("## ")[-1]
+    assert "--rounds 3 --seed 0 --perturbed`" in text
     rows = {line.split(" | ")[0].strip("| "): line.split(" | ")
             for line in text.splitlines() if line.startswith("| fig9")}
-    assert sorted(rows) == sorted(POSTURES)
-    for posture, opponent in (("fig9a", "straight"), ("fig9c", "expert")):
+    assert sorted(rows) == sorted([*POSTURES, *(f"{p} perturbed" for p in POSTURES)])
+    for posture, opponent, moved in (("fig9a", "straight", []), ("fig9c", "expert", []),
+                                     ("fig9b", "straight", ["--perturbed"])):
         assert main(["play", "--red", f"agent:{kept['dqn']}", "--blue", opponent,
-                     "--posture", posture, "--rounds", "3", "--json", "-"]) == 0
+                     "--posture", posture, *moved, "--rounds", "3", "--json", "-"]) == 0
         summary = json.loads(capsys.readouterr().out)
-        cell = rows[posture][1 + RUN_OPPONENTS.index(opponent)]
+        cell = rows[posture + " perturbed" * bool(moved)][1 + RUN_OPPONENTS.index(opponent)]
         assert cell == f"{100 * summary['red_wins'] / 3:.0f}"
+    # Kept in the run: the same report again plays nothing and says the same.
+    assert sorted(p.name for p in (run.root / "postures").iterdir()) == [
+        f"step_{STEPS:07d}.json"]
+    monkeypatch.setattr(run_postures, "play_agent", _refuse_to_play)
+    assert main(["play", "--runs-report", str(report), "--runs", str(root),
+                 "--groups", group, "--rounds", "3", "--perturbed"]) == 0
+    capsys.readouterr()
+    assert tables(report.read_text()) == tables(text)
     assert main(["play", "--runs-report", str(report), "--runs", str(root)]) == 2
     assert "needs --groups" in capsys.readouterr().err
     assert main(["play", "--runs-report", str(report), "--runs", str(root),

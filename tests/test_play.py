@@ -99,3 +99,37 @@ def test_trace_is_the_round_played_decision_by_decision(tmp_path: Path) -> None:
     traced = play_match("fig9c", "expert", "straight", rounds=3, seed=0, trace_round=2)
     np.testing.assert_array_equal(traced.outcome, played.outcome)
     np.testing.assert_array_equal(traced.length_s, played.length_s)
+
+
+def test_perturbed_postures_move_each_round_within_the_spread(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """`--perturbed`: every side's start moves by at most POSTURE_SPREAD in each of x, y,
+    height, speed and heading, differently per round and alike per seed, so `straight`
+    against `straight`, whose rounds from the fixed posture all replay one trajectory,
+    plays rounds of different lengths."""
+    from benchmark.matches.play import POSTURE_SPREAD, perturbed
+    from envs.core import DogfightCore
+    from envs.layout import PSI, H, V, X, Y
+    from envs.scenario import load_scenario
+
+    fig9c = load_scenario("fig9c")
+    core = DogfightCore(perturbed(fig9c), n_rounds=40)
+    core.reset(seeds=list(range(40)))
+    offsets = core.state - fig9c.initial_states()
+    s = POSTURE_SPREAD
+    for index, spread in ((X, s.position_m), (Y, s.position_m), (H, s.altitude_m),
+                          (V, s.speed_mps), (PSI, np.radians(s.heading_deg))):
+        column = offsets[:, :, index]
+        assert np.all(np.abs(column) <= spread + 1e-9)
+        assert column.std() > spread / 4  # uniform on +-spread: std = spread / sqrt(3)
+    fixed = play_match(fig9c, "straight", "straight", rounds=8, seed=0)
+    assert np.unique(fixed.length_s).size == 1
+    moved = play_match(perturbed(fig9c), "straight", "straight", rounds=8, seed=0)
+    assert np.unique(moved.length_s).size > 1
+    again = play_match(perturbed(fig9c), "straight", "straight", rounds=8, seed=0)
+    np.testing.assert_array_equal(moved.length_s, again.length_s)
+    assert main(["play", "--red", "straight", "--blue", "straight", "--perturbed",
+                 "--rounds", "8", "--json", "-"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["scenario"] == "fig9c+perturbed"
+    assert summary["mean_length_s"] == pytest.approx(float(moved.length_s.mean()))

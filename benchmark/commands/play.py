@@ -19,12 +19,14 @@ from rich.table import Table
 from benchmark.matches.agent_postures import AGENT_OPPONENTS, build_agent_postures_report
 from benchmark.matches.play import (
     AGENT_PREFIX,
+    POSTURE_SPREAD,
     SIDE_NAMES,
     MatchResult,
     agent_game,
     build_report,
     is_agent,
     make_player,
+    perturbed,
     play_match,
     resolve_scenario,
     with_posture,
@@ -85,6 +87,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--posture", default=None,
                         help="play from this scenario's initial posture (name or YAML path) "
                              "under the game rules of --scenario or of the agent")
+    parser.add_argument("--perturbed", action="store_true",
+                        help="move each side's initial state per round by up to "
+                             f"{POSTURE_SPREAD.position_m:g} m, {POSTURE_SPREAD.altitude_m:g} m "
+                             f"up, {POSTURE_SPREAD.heading_deg:g} deg and "
+                             f"{POSTURE_SPREAD.speed_mps:g} m/s; "
+                             "with --agents-report or --runs-report, rows from the perturbed "
+                             "postures beside the fixed ones")
     parser.add_argument("--red", default="expert", type=player_spec, metavar="POLICY",
                         help=f"red's policy: {sides} (default expert)")
     parser.add_argument("--blue", default="pursuit", type=player_spec, metavar="POLICY",
@@ -150,17 +159,20 @@ def run(args: argparse.Namespace) -> int:
     if args.agents_report:
         return _write_report("--agents-report", args.agents_report,
                              lambda: build_agent_postures_report(args.agents, args.rounds,
-                                                                 args.seed))
+                                                                 args.seed,
+                                                                 with_perturbed=args.perturbed))
     if args.runs_report:
         if not args.groups:
             print("bench play: --runs-report needs --groups (directories under --runs)",
                   file=sys.stderr)
             return 2
         command = (f"bench play --runs-report {args.runs_report} --runs {args.runs} --groups "
-                   f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}")
+                   f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}"
+                   + " --perturbed" * args.perturbed)
         return _write_report("--runs-report", args.runs_report,
                              lambda: build_runs_postures_report(args.runs, args.groups, command,
-                                                                args.rounds, args.seed))
+                                                                args.rounds, args.seed,
+                                                                with_perturbed=args.perturbed))
     for flag, wanted, value in (("--acmi-round", args.acmi, args.acmi_round),
                                 ("--trace-round", args.trace, args.trace_round)):
         if wanted and not 0 <= value < args.rounds:
@@ -184,6 +196,8 @@ def run(args: argparse.Namespace) -> int:
             scenario = resolve_scenario(args.scenario or "fig9c", args.weapon_zone)
         if args.posture is not None:
             scenario = with_posture(scenario, args.posture)
+        if args.perturbed:
+            scenario = perturbed(scenario)
     except ScenarioError as error:
         print(f"bench play: {error}", file=sys.stderr)
         return 2

@@ -18,10 +18,13 @@ from pathlib import Path
 
 from benchmark.matches.agents import AGENT_FILE, Agent, load_agent
 from benchmark.matches.play import (
+    POSTURE_SPREAD,
     POSTURES,
     MatchResult,
     own_game,
+    perturbed,
     play_match,
+    posture_label,
     with_posture,
 )
 from benchmark.reporting.report_file import markdown_table
@@ -49,15 +52,35 @@ def training_postures(agent: Agent) -> str:
 
 
 def play_agent(agent: Agent, posture: str, opponent: str, rounds: int,
-               seed: int) -> MatchResult:
-    """``rounds`` rounds of ``agent`` as red against ``opponent`` from ``posture``."""
+               seed: int, moved: bool = False) -> MatchResult:
+    """``rounds`` rounds of ``agent`` as red against ``opponent`` from ``posture``
+    (``moved``: perturbed per round, :data:`~benchmark.matches.play.POSTURE_SPREAD`)."""
     scenario, aircraft = own_game(agent)
-    return play_match(with_posture(scenario, posture), agent.as_opponent(rounds), opponent,
-                      rounds, seed, aircraft=aircraft)
+    scenario = with_posture(scenario, posture)
+    return play_match(perturbed(scenario) if moved else scenario, agent.as_opponent(rounds),
+                      opponent, rounds, seed, aircraft=aircraft)
+
+
+def report_postures(with_perturbed: bool) -> list[tuple[str, bool]]:
+    """``(posture, moved)`` of every report row: the paper's postures, then (when asked)
+    the same perturbed."""
+    return [(p, False) for p in POSTURES] + ([(p, True) for p in POSTURES]
+                                             if with_perturbed else [])
+
+
+def postures_words(with_perturbed: bool) -> str:
+    """The report header's sentence on the perturbed rows."""
+    if not with_perturbed:
+        return ""
+    s = POSTURE_SPREAD
+    return (f" Rows \"perturbed\" start each round from the posture with each side moved "
+            f"uniformly by up to {s.position_m:g} m in x and y, {s.altitude_m:g} m in "
+            f"height, {s.heading_deg:g} deg in heading and {s.speed_mps:g} m/s in speed, "
+            "drawn from the round's seed (`--perturbed`).")
 
 
 def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int = 0,
-                                progress: bool = True) -> str:
+                                progress: bool = True, with_perturbed: bool = False) -> str:
     """The Markdown of ``<root>/postures.md``: every kept agent, every posture, every
     opponent of :data:`AGENT_OPPONENTS`, played afresh."""
     started = time.perf_counter()
@@ -73,7 +96,7 @@ def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int =
         "in the game it was trained in, from each of the paper's "
         f"postures ({', '.join(POSTURES)}), {rounds} rounds seeded {seed}..{seed + rounds - 1} "
         "per opponent. W/L/D are the agent's wins, losses and draws; kills are the wins "
-        "by shooting (the others are the opponent crashing).",
+        "by shooting (the others are the opponent crashing)." + postures_words(with_perturbed),
         "",
     ]
     for directory in directories:
@@ -83,13 +106,14 @@ def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int =
                   f"{agent.info['timesteps']} decisions; trained from "
                   f"{training_postures(agent)}.", ""]
         rows = []
-        for posture in POSTURES:
+        for posture, moved in report_postures(with_perturbed):
+            label = posture_label(posture, moved)
             for opponent in AGENT_OPPONENTS:
-                r = play_agent(agent, posture, opponent, rounds, seed)
+                r = play_agent(agent, posture, opponent, rounds, seed, moved)
                 if progress:
-                    print(f"  {name} {posture} vs {opponent}: W {r.wins(RED)} ({r.wall_s:.1f} s)",
+                    print(f"  {name} {label} vs {opponent}: W {r.wins(RED)} ({r.wall_s:.1f} s)",
                           file=sys.stderr, flush=True)
-                rows.append([posture, opponent, r.wins(RED), r.kills_by(RED), r.wins(BLUE),
+                rows.append([label, opponent, r.wins(RED), r.kills_by(RED), r.wins(BLUE),
                              r.draws, r.crashes(RED), f"{r.hits[:, RED].mean():.2f}",
                              f"{r.length_s.mean():.1f}"])
         lines += markdown_table(["posture", "opponent", "W", "kills", "L", "D", "crashes",
@@ -100,4 +124,4 @@ def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int =
 
 
 __all__ = ["AGENT_OPPONENTS", "agent_directories", "build_agent_postures_report",
-           "play_agent", "training_postures"]
+           "play_agent", "postures_words", "report_postures", "training_postures"]

@@ -41,12 +41,24 @@ from envs.outcomes import (
     RED_WIN,
 )
 from envs.round_recorder import RoundRecorder
-from envs.scenario import Scenario, ScenarioError, apply_overrides, load_scenario
+from envs.scenario import (
+    Randomization,
+    Scenario,
+    ScenarioError,
+    apply_overrides,
+    load_scenario,
+)
 
 SIDE_NAMES = ("red", "blue")
 AGENT_PREFIX = "agent:"
 """A player named ``agent:PATH`` is the kept agent in directory PATH (``load_agent``)."""
 POSTURES: tuple[str, ...] = ("fig9a", "fig9b", "fig9c")
+POSTURE_SPREAD = Randomization(enabled=True, position_m=200.0, altitude_m=100.0,
+                               heading_deg=5.0, speed_mps=10.0)
+"""How far ``--perturbed`` moves each side's initial state, uniformly and independently per
+round (drawn from the round's seed): small beside the 1 km weapon zone and its 15 deg cone,
+so a perturbed posture is still the paper's, but enough that 100 rounds against an
+opponent that draws nothing from the seed (``straight``) are not one trajectory replayed."""
 REPORT_OPPONENTS: tuple[str, ...] = ("straight", "random", "pursuit", "evade", "expert")
 KILL_RATE_MATCHUPS: tuple[tuple[str, str], ...] = (
     ("expert", "expert"),
@@ -155,6 +167,17 @@ def with_posture(scenario: Scenario, posture: str) -> Scenario:
     start = load_scenario(posture)
     return scenario.model_copy(update={"red": start.red, "blue": start.blue,
                                        "name": f"{scenario.name}@{start.name}"})
+
+
+def perturbed(scenario: Scenario) -> Scenario:
+    """``scenario`` with each round's initial states moved by up to :data:`POSTURE_SPREAD`."""
+    return scenario.model_copy(update={"randomize": POSTURE_SPREAD,
+                                       "name": f"{scenario.name}+perturbed"})
+
+
+def posture_label(posture: str, moved: bool) -> str:
+    """A report row's name for ``posture``, perturbed or not."""
+    return f"{posture} perturbed" if moved else posture
 
 
 def play_match(

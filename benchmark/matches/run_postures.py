@@ -7,6 +7,11 @@ bar such as ">= 90 % against `straight` from each of fig9a/b/c" needs the others
 run's score is the mean over the same final window of checkpoints the ablation table uses
 (``FINAL_WINDOW``), since consecutive checkpoints of one run can differ by the whole
 range. Round ``i`` of every match is seeded ``seed + i``.
+
+Each checkpoint's scores are kept in its run directory (``postures/step_N.json``, one entry
+per posture row, opponent, rounds and seed), so a report killed half-way resumes, and one
+over more seeds plays only the new runs. Delete those files after changing the game's code,
+as a run's ``eval/`` would be.
 """
 
 from __future__ import annotations
@@ -20,10 +25,10 @@ from typing import Any
 import numpy as np
 
 from benchmark.experiments.export import finished_runs
-from benchmark.experiments.runs import RunPaths, load_model
-from benchmark.matches.agent_postures import play_agent
+from benchmark.experiments.runs import RunPaths, load_model, read_json, write_json_atomic
+from benchmark.matches.agent_postures import play_agent, postures_words, report_postures
 from benchmark.matches.agents import Agent, trained_game
-from benchmark.matches.play import POSTURES
+from benchmark.matches.play import POSTURE_SPREAD, POSTURES, posture_label
 from benchmark.reporting.ablations import percent_interval, t_interval
 from benchmark.reporting.report_file import markdown_table
 from benchmark.reporting.stats import FINAL_WINDOW, final_window
@@ -46,21 +51,38 @@ def final_checkpoints(run: RunPaths) -> list[int]:
     return steps[-final_window(len(steps)):] if steps else []
 
 
+def match_key(posture: str, moved: bool, opponent: str, rounds: int, seed: int) -> str:
+    """What a kept score was played with; a perturbed row names its spread."""
+    s = POSTURE_SPREAD
+    start = (f"perturbed {s.position_m:g} m {s.altitude_m:g} m {s.heading_deg:g} deg "
+             f"{s.speed_mps:g} m/s" if moved else "fixed")
+    return f"{posture}, {start}, vs {opponent}, {rounds} rounds seeded {seed}"
+
+
 def score_run(run: RunPaths, opponents: tuple[str, ...], rounds: int, seed: int,
-              progress: bool = True) -> dict[tuple[str, str], dict[str, float]]:
-    """Per (posture, opponent): the run's win, kill and crash fractions, averaged over its
-    final window of checkpoints."""
+              progress: bool = True, with_perturbed: bool = False,
+              ) -> dict[tuple[str, str], dict[str, float]]:
+    """Per (posture row, opponent): the run's win, kill and crash fractions, averaged over
+    its final window of checkpoints; a match already kept in the run is not replayed."""
     totals: dict[tuple[str, str], list[list[float]]] = {}
     for timesteps in final_checkpoints(run):
-        agent = run_agent(run, timesteps)
-        for posture in POSTURES:
+        kept_path = run.root / "postures" / f"step_{timesteps:07d}.json"
+        kept: dict[str, list[float]] = read_json(kept_path) if kept_path.is_file() else {}
+        agent: Agent | None = None
+        for posture, moved in report_postures(with_perturbed):
+            label = posture_label(posture, moved)
             for opponent in opponents:
-                r = play_agent(agent, posture, opponent, rounds, seed)
-                totals.setdefault((posture, opponent), []).append(
-                    [r.wins(RED) / rounds, r.kills_by(RED) / rounds, r.crashes(RED) / rounds])
-                if progress:
-                    print(f"  {run.root} step {timesteps} {posture} vs {opponent}: "
-                          f"W {r.wins(RED)} ({r.wall_s:.1f} s)", file=sys.stderr, flush=True)
+                key = match_key(posture, moved, opponent, rounds, seed)
+                if key not in kept:
+                    agent = agent or run_agent(run, timesteps)
+                    r = play_agent(agent, posture, opponent, rounds, seed, moved)
+                    kept[key] = [r.wins(RED) / rounds, r.kills_by(RED) / rounds,
+                                 r.crashes(RED) / rounds]
+                    write_json_atomic(kept_path, kept)
+                    if progress:
+                        print(f"  {run.root} step {timesteps} {label} vs {opponent}: "
+                              f"W {r.wins(RED)} ({r.wall_s:.1f} s)", file=sys.stderr, flush=True)
+                totals.setdefault((label, opponent), []).append(kept[key])
     return {key: dict(zip(("win", "kill", "crash"), np.mean(values, axis=0), strict=True))
             for key, values in totals.items()}
 
@@ -68,7 +90,7 @@ def score_run(run: RunPaths, opponents: tuple[str, ...], rounds: int, seed: int,
 def build_runs_postures_report(runs_root: Path | str, groups: list[str], command: str,
                                rounds: int = 100, seed: int = 0,
                                opponents: tuple[str, ...] = RUN_OPPONENTS,
-                               progress: bool = True) -> str:
+                               progress: bool = True, with_perturbed: bool = False) -> str:
     """The Markdown of the report: one table per run group and algorithm."""
     started = time.perf_counter()
     runs = finished_runs(runs_root, groups)
@@ -87,17 +109,19 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
         "95 % interval. Kills: wins by shooting (the others are the opponent crashing). "
         "Against `straight`, which draws nothing from the seed, a greedy checkpoint's "
         "rounds from one posture mostly end alike, so its score there is near 0 or 100 "
-        "(docs/reading.md, what 100 rounds from a fixed posture measure).", "",
+        "(docs/reading.md, what 100 rounds from a fixed posture measure)."
+        + postures_words(with_perturbed), "",
     ]
     for (group, algo), group_runs in by_group.items():
-        scores = [score_run(run, opponents, rounds, seed, progress) for run in group_runs]
+        scores = [score_run(run, opponents, rounds, seed, progress, with_perturbed)
+                  for run in group_runs]
         seeds = [run.load_config().seed for run in group_runs]
         lines += [f"## {group} / {algo}", "",
                   f"Seeds {', '.join(str(s) for s in seeds)}.", ""]
         header = ["posture", *(f"win % vs {o}" for o in opponents),
                   *(f"kill % vs {o}" for o in opponents), "crash % all"]
         rows: list[list[Any]] = []
-        for posture in POSTURES:
+        for posture in (posture_label(p, moved) for p, moved in report_postures(with_perturbed)):
             row: list[Any] = [posture]
             for metric in ("win", "kill"):
                 row += [percent_interval(*t_interval([s[(posture, o)][metric] for s in scores]))
@@ -111,5 +135,5 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
     return "\n".join(lines)
 
 
-__all__ = ["RUN_OPPONENTS", "build_runs_postures_report", "final_checkpoints", "run_agent",
-           "score_run"]
+__all__ = ["RUN_OPPONENTS", "build_runs_postures_report", "final_checkpoints", "match_key",
+           "run_agent", "score_run"]
