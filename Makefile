@@ -56,10 +56,18 @@ reproduce: check-lock $(STAMP)
 	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
-# Every variant of paper_configs/experiments/ablations.yaml, 3 seeds, then the report
-# (reports/ablations.md beside REPORT.md). Resumable: finished runs are kept.
+# Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
+# reading's rows and round 14's, see its comment), then the report (reports/ablations.md
+# beside REPORT.md). Resumable: finished runs are kept.
+ROUND14_SEEDS_3_4 = combined_postures_easy_first_n8_energy \
+	combined_postures_easy_first_n8_seq20_energy \
+	combined_postures_easy_first_n8_seq20_energy_no_minimax \
+	combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel \
+	combined_postures_easy_first_n8_seq20_energy_k1
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
+	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \
+		--variants $(ROUND14_SEEDS_3_4)
 	$(VENV)/bin/bench report --runs runs --out reports --only ablations
 	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents \
 		--perturbed
@@ -77,9 +85,6 @@ ablations: check-lock $(STAMP)
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy_tf6 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_stored \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax
-	$(VENV)/bin/bench play --runs-report reports/ablations_postures_rounds_13_14.md --runs runs \
-		--groups ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel \
-		ablations.combined_postures_easy_first_n8_seq20_energy_k1
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference
