@@ -442,6 +442,17 @@ def test_agents_report_plays_every_agent_from_every_posture(
             summary = json.loads(capsys.readouterr().out)
             assert [int(row[2]), int(row[4]), int(row[5])] == [
                 summary["red_wins"], summary["blue_wins"], summary["draws"]]
+    one = tmp_path / "one"
+    shutil.copytree(kept["dqn"], one / "dqn")
+    assert main(["play", "--agents-report", str(report), "--agents", str(one),
+                 "--rounds", "2", "--perturbed"]) == 0
+    capsys.readouterr()
+    text = report.read_text()
+    assert "--rounds 2 --seed 0 --perturbed`" in text
+    labels = [line.split(" | ")[0].strip("| ") for line in text.splitlines()
+              if line.startswith("| fig9")]
+    assert labels == [p + moved for moved in ("", " perturbed") for p in POSTURES
+                      for _ in AGENT_OPPONENTS]
     assert main(["play", "--agents-report", str(report), "--agents", str(tmp_path / "none"),
                  "--rounds", "1"]) == 2
     assert "no kept agent" in capsys.readouterr().err
