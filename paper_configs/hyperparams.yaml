@@ -52,7 +52,9 @@ algorithms:
       train_freq: 200
       burn_in: 0                  # the paper: zero initial state, no burn-in
       initial_state: zero
-      # docs/reading.md §8: "future" relabelling, k goals per stored sequence.
+      # docs/reading.md §8: "future" relabelling, k goals per stored sequence. Not in the
+      # paper: k = 4. reports/ablations.md round 14 (`_seq20_energy_k1`, 5 seeds): k = 1
+      # moves win % all by +0 [-13, +14] under the default reading, so k = 4 stays.
       goal_selection_strategy: future
       n_sampled_goal: 4
   lstm_dqn:                       # Table 3, row 2

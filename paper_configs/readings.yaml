@@ -84,5 +84,9 @@ default:
     # 300,000 decisions, LSTM-DQN-HER: a gradient step per 48 decisions (`_seq20_energy_tf6`)
     # +5 [-7, +18] and the stored initial state (`_seq20_energy_stored`) +8 [-3, +18]. Neither
     # interval lies above 0, so by the rule fixed with the round neither joins this reading.
+    # Round 14 added seeds 3 and 4 to `_seq20_energy`; against its 5 seeds the stored state's
+    # 3 seeds give +6 [+0, +11] (tf6 +3 [-9, +15]). The rule was fixed for 3 seeds each and
+    # is not re-applied on seeds added for another round: `_stored` at seeds 3 and 4 is the
+    # confirmation it needs, not run yet.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}
