@@ -19,7 +19,6 @@ from rich.table import Table
 from benchmark.matches.agent_postures import AGENT_OPPONENTS, build_agent_postures_report
 from benchmark.matches.play import (
     AGENT_PREFIX,
-    POSTURE_SPREAD,
     SIDE_NAMES,
     MatchResult,
     agent_game,
@@ -29,6 +28,7 @@ from benchmark.matches.play import (
     perturbed,
     play_match,
     resolve_scenario,
+    spread_words,
     with_posture,
 )
 from benchmark.matches.run_postures import build_runs_postures_report
@@ -89,9 +89,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "under the game rules of --scenario or of the agent")
     parser.add_argument("--perturbed", action="store_true",
                         help="move each side's initial state per round by up to "
-                             f"{POSTURE_SPREAD.position_m:g} m, {POSTURE_SPREAD.altitude_m:g} m "
-                             f"up, {POSTURE_SPREAD.heading_deg:g} deg and "
-                             f"{POSTURE_SPREAD.speed_mps:g} m/s; "
+                             f"{spread_words()}; "
                              "with --agents-report or --runs-report, rows from the perturbed "
                              "postures beside the fixed ones")
     parser.add_argument("--red", default="expert", type=player_spec, metavar="POLICY",

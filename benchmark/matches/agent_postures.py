@@ -18,13 +18,13 @@ from pathlib import Path
 
 from benchmark.matches.agents import AGENT_FILE, Agent, load_agent
 from benchmark.matches.play import (
-    POSTURE_SPREAD,
     POSTURES,
     MatchResult,
     own_game,
     perturbed,
     play_match,
     posture_label,
+    spread_words,
     with_posture,
 )
 from benchmark.reporting.report_file import markdown_table
@@ -72,11 +72,8 @@ def postures_words(with_perturbed: bool) -> str:
     """The report header's sentence on the perturbed rows."""
     if not with_perturbed:
         return ""
-    s = POSTURE_SPREAD
-    return (f" Rows \"perturbed\" start each round from the posture with each side moved "
-            f"uniformly by up to {s.position_m:g} m in x and y, {s.altitude_m:g} m in "
-            f"height, {s.heading_deg:g} deg in heading and {s.speed_mps:g} m/s in speed, "
-            "drawn from the round's seed (`--perturbed`).")
+    return (" Rows \"perturbed\" start each round from the posture with each side moved "
+            f"uniformly by up to {spread_words()}, drawn from the round's seed (`--perturbed`).")
 
 
 def build_agent_postures_report(root: Path | str, rounds: int = 100, seed: int = 0,

@@ -175,6 +175,13 @@ def perturbed(scenario: Scenario) -> Scenario:
                                        "name": f"{scenario.name}+perturbed"})
 
 
+def spread_words() -> str:
+    """:data:`POSTURE_SPREAD` in words, as help texts, report headers and kept scores say it."""
+    s = POSTURE_SPREAD
+    return (f"{s.position_m:g} m in x and y, {s.altitude_m:g} m in height, "
+            f"{s.heading_deg:g} deg in heading and {s.speed_mps:g} m/s in speed")
+
+
 def posture_label(posture: str, moved: bool) -> str:
     """A report row's name for ``posture``, perturbed or not."""
     return f"{posture} perturbed" if moved else posture

@@ -28,7 +28,7 @@ from benchmark.experiments.export import finished_runs
 from benchmark.experiments.runs import RunPaths, load_model, read_json, write_json_atomic
 from benchmark.matches.agent_postures import play_agent, postures_words, report_postures
 from benchmark.matches.agents import Agent, trained_game
-from benchmark.matches.play import POSTURE_SPREAD, POSTURES, posture_label
+from benchmark.matches.play import POSTURES, posture_label, spread_words
 from benchmark.reporting.ablations import percent_interval, t_interval
 from benchmark.reporting.report_file import markdown_table
 from benchmark.reporting.stats import FINAL_WINDOW, final_window
@@ -53,9 +53,7 @@ def final_checkpoints(run: RunPaths) -> list[int]:
 
 def match_key(posture: str, moved: bool, opponent: str, rounds: int, seed: int) -> str:
     """What a kept score was played with; a perturbed row names its spread."""
-    s = POSTURE_SPREAD
-    start = (f"perturbed {s.position_m:g} m {s.altitude_m:g} m {s.heading_deg:g} deg "
-             f"{s.speed_mps:g} m/s" if moved else "fixed")
+    start = f"perturbed by up to {spread_words()}" if moved else "fixed"
     return f"{posture}, {start}, vs {opponent}, {rounds} rounds seeded {seed}"
 
 
