@@ -57,17 +57,18 @@ reproduce: check-lock $(STAMP)
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
-# reading's rows and round 14's, see its comment), then the report (reports/ablations.md
-# beside REPORT.md). Resumable: finished runs are kept.
-ROUND14_SEEDS_3_4 = combined_postures_easy_first_n8_energy \
+# reading's rows, round 14's and round 12's `_stored`, see rounds 14-15), then the report
+# (reports/ablations.md beside REPORT.md). Resumable: finished runs are kept.
+FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy \
 	combined_postures_easy_first_n8_seq20_energy_no_minimax \
 	combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel \
-	combined_postures_easy_first_n8_seq20_energy_k1
+	combined_postures_easy_first_n8_seq20_energy_k1 \
+	combined_postures_easy_first_n8_seq20_energy_stored
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \
-		--variants $(ROUND14_SEEDS_3_4)
+		--variants $(FIVE_SEED_VARIANTS)
 	$(VENV)/bin/bench report --runs runs --out reports --only ablations
 	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents \
 		--perturbed

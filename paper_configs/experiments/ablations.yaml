@@ -498,3 +498,43 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       n_sampled_goal: 1
+
+  # ---- round 15, fixed after round 14 and before it ran. Under the default reading the
+  # training opponent is the mixture of every opponent from 25,000 decisions on, so the
+  # expert, the paper's only training opponent and the one its 40-60 % are measured against,
+  # plays 1 training round in 8; every algorithm's win % against it from fig9c is 1-42 at
+  # 300,000 decisions. (f): the default reading with the expert as the only training
+  # opponent from 150,000 decisions (half the run) on, every algorithm, 3 seeds, compared
+  # with the default reading's rows (5 seeds) at equal decisions on win % all and against
+  # the expert. Rule, written with the round: the expert stage joins the default reading
+  # (every algorithm; the curriculum is one for all) if one algorithm's win % all interval
+  # of the difference lies above 0 and none lies below 0. Seeds 3 and 4 are added to round
+  # 12's `_seq20_energy_stored`, the confirmation its rule needs (`readings.yaml`); it joins
+  # the default reading's recurrent update if LSTM-DQN-HER's win % all interval of the
+  # difference against `_seq20_energy`, 5 seeds each, lies above 0.
+  combined_postures_easy_first_n8_energy_expert_last:
+    description: combined_postures_easy_first_n8_energy with the expert as the only training opponent from 150,000 decisions (DQN, Double DQN, Dueling DQN)
+    algorithms: [dqn, ddqn, dueling_dqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture], [150000, expert]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+  combined_postures_easy_first_n8_seq20_energy_expert_last:
+    description: combined_postures_easy_first_n8_seq20_energy with the expert as the only training opponent from 150,000 decisions (LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture], [150000, expert]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
