@@ -142,6 +142,15 @@ def _write_report(flag: str, path: str, build: Callable[[], str]) -> int:
     return 0
 
 
+def _one_torch_thread() -> None:
+    """Agents act on one observation at a time, where torch's extra threads only contend
+    with whatever else runs (training beside a report); training's evaluation plays on one
+    thread too."""
+    import torch
+
+    torch.set_num_threads(1)
+
+
 def run(args: argparse.Namespace) -> int:
     if args.rounds < 1:
         print(f"bench play: --rounds must be >= 1, got {args.rounds}", file=sys.stderr)
@@ -155,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {args.report}")
         return 0
     if args.agents_report:
+        _one_torch_thread()
         return _write_report("--agents-report", args.agents_report,
                              lambda: build_agent_postures_report(args.agents, args.rounds,
                                                                  args.seed,
@@ -164,6 +174,7 @@ def run(args: argparse.Namespace) -> int:
             print("bench play: --runs-report needs --groups (directories under --runs)",
                   file=sys.stderr)
             return 2
+        _one_torch_thread()
         command = (f"bench play --runs-report {args.runs_report} --runs {args.runs} --groups "
                    f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}"
                    + " --perturbed" * args.perturbed)
@@ -180,6 +191,8 @@ def run(args: argparse.Namespace) -> int:
     aircraft = None
     agents = [(flag, spec) for flag, spec in (("--red", args.red), ("--blue", args.blue))
               if is_agent(spec)]
+    if agents:
+        _one_torch_thread()
     try:
         if args.scenario is None and agents:
             flag, spec = agents[0]
