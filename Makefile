@@ -81,7 +81,7 @@ ablations: check-lock $(STAMP)
 		--groups ablations.combined_postures_easy_first_n8_seq20_long
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_11.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_energy \
-		ablations.combined_postures_easy_first_n8_seq20_energy
+		ablations.combined_postures_easy_first_n8_seq20_energy --perturbed
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_12.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy_tf6 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_stored \
