@@ -52,6 +52,12 @@ default:
     # `combined_postures_easy_first` against `combined_postures`: +18 [-15, +51] (DQN),
     # +18 [+6, +30] (LSTM-DQN-HER); `combined` against `paper` (every key above at once):
     # +20 [+18, +23] (DQN).
+    # Round 15 (`_energy_expert_last`, `_seq20_energy_expert_last`: the expert alone from
+    # 150,000 decisions, 3 seeds against these 5): Double DQN -35 [-70, -1], no algorithm's
+    # interval above 0, so by the rule fixed with the round the mixture stays. Against
+    # `straight` the expert stage costs DQN 45 [5, 85] and Double DQN 76 [29, 122] points
+    # (Welch, unclipped); against the expert no algorithm moves (LSTM-DQN +8 [-6, +23],
+    # LSTM-DQN-HER +1 [-2, +4]).
     opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
     posture_curriculum:
       - [0, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [800.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 300.0, altitude_m: 100.0, heading_deg: 30.0, speed_mps: 30.0}}]
@@ -87,6 +93,7 @@ default:
     # Round 14 added seeds 3 and 4 to `_seq20_energy`; against its 5 seeds the stored state's
     # 3 seeds give +6 [+0, +11] (tf6 +3 [-9, +15]). The rule was fixed for 3 seeds each and
     # is not re-applied on seeds added for another round: `_stored` at seeds 3 and 4 is the
-    # confirmation it needs, not run yet.
+    # confirmation it needs. Round 15 ran it: at 5 seeds each the stored state gives
+    # +4 [-1, +10] (against the expert -0.2 [-1.4, +1.0]), so the initial state stays zero.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}
