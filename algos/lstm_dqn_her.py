@@ -5,7 +5,8 @@ The network sees ``observation || desired_goal``. Replayed sequences are relabel
 ("future", the paper's choice, "final" or "episode"; ``n_sampled_goal`` relabelled per
 original, SB3's HER conventions), and their rewards recomputed with the env's vectorised
 ``compute_reward(achieved_goal, desired_goal, {"reward_base": ...})``. Everything else,
-the minimax switch included, is :class:`~algos.lstm_dqn.LSTMDQN`.
+the minimax switch included, is :class:`~algos.lstm_dqn.LSTMDQN`. Each training call logs
+where the replayed goals came from and how often each kind was reached (``her/*``).
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ class LSTMDQNHER(LSTMDQN):
 
     :param n_sampled_goal: relabelled sequences per original one (SB3's ``n_sampled_goal``).
     :param goal_selection_strategy: "future", "final" or "episode".
+    :param buffer_goal_fraction: share of the relabelled sequences whose goal is instead
+        achieved anywhere in the buffer (the paper's "k states throughout training").
     :param compute_reward: optional direct vectorised reward function; by default the env's
         ``compute_reward`` is called through ``VecEnv.env_method`` as SB3's HER does.
     Other parameters are :class:`LSTMDQN`'s.
@@ -44,12 +47,14 @@ class LSTMDQNHER(LSTMDQN):
         *,
         n_sampled_goal: int = 4,
         goal_selection_strategy: GoalSelectionStrategy | str = "future",
+        buffer_goal_fraction: float = 0.0,
         compute_reward: ComputeReward | None = None,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ) -> None:
         self.n_sampled_goal = n_sampled_goal
         self.goal_selection_strategy = goal_selection_strategy
+        self.buffer_goal_fraction = buffer_goal_fraction
         self.compute_reward = compute_reward
         super().__init__(policy, env, learning_rate, _init_setup_model=False, **kwargs)
         if _init_setup_model:
@@ -60,7 +65,13 @@ class LSTMDQNHER(LSTMDQN):
             **super()._buffer_kwargs(),
             "n_sampled_goal": self.n_sampled_goal,
             "goal_selection_strategy": self.goal_selection_strategy,
+            "buffer_goal_fraction": self.buffer_goal_fraction,
         }
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        super().train(gradient_steps, batch_size)
+        for key, value in self.replay_buffer.pop_goal_statistics().items():
+            self.logger.record(f"her/{key}", value)
 
     def _runtime_buffer_kwargs(self) -> dict[str, Any]:
         # Without either (a model loaded only to act) sampling raises a clear error.

@@ -28,7 +28,9 @@ def _reward(achieved: np.ndarray, desired: np.ndarray, info: dict) -> np.ndarray
     return hit.astype(np.float32) + np.asarray(info["reward_base"], np.float32)
 
 
-def _filled(strategy: str, n_sampled_goal: int = 4) -> HerSequenceReplayBuffer:
+def _filled(
+    strategy: str, n_sampled_goal: int = 4, buffer_goal_fraction: float = 0.0
+) -> HerSequenceReplayBuffer:
     buffer = HerSequenceReplayBuffer(
         1000,
         GOAL_SPACE,
@@ -38,6 +40,7 @@ def _filled(strategy: str, n_sampled_goal: int = 4) -> HerSequenceReplayBuffer:
         compute_reward=_reward,
         n_sampled_goal=n_sampled_goal,
         goal_selection_strategy=strategy,
+        buffer_goal_fraction=buffer_goal_fraction,
         seed=0,
     )
     for episode, length in enumerate(LENGTHS):
@@ -98,6 +101,51 @@ def test_relabelled_rewards_equal_compute_reward(strategy: str) -> None:
     assert (expected[mask] >= 1.0).any()
 
 
+def test_buffer_goals_come_from_any_stored_episode_with_rewards_from_compute_reward() -> None:
+    s = _filled("future", buffer_goal_fraction=1.0).sample(2000)
+    achieved = s.observations["achieved_goal"].numpy()
+    desired = s.observations["desired_goal"].numpy()
+    relabelled = desired[:, 0, 0] != ORIGINAL_GOAL
+    assert 0.75 < relabelled.mean() < 0.85
+    episode = achieved[:, 0, 0].astype(int) // 100
+    goal_episode, goal_step = np.divmod(desired[relabelled, 0, 0].astype(int), 100)
+    # every goal is an observation stored in some episode (step 0 .. its length) ...
+    assert np.all(goal_step <= np.array(LENGTHS)[goal_episode])
+    # ... drawn from every episode, not only the sequence's own (4 stored: ~3/4 elsewhere)
+    elsewhere = goal_episode != episode[relabelled]
+    assert 0.6 < elsewhere.mean() < 0.85
+    assert set(goal_episode) == set(range(len(LENGTHS)))
+    mask = s.mask.numpy().astype(bool)
+    step = achieved[:, :-1, 0] % 100
+    expected = _reward(achieved[:, 1:], desired[:, :-1], {"reward_base": 0.01 * step})
+    np.testing.assert_allclose(s.rewards.numpy()[mask], expected[mask], rtol=1e-6)
+
+
+def test_goal_statistics_count_each_source_and_its_reached_goals() -> None:
+    buffer = _filled("future", buffer_goal_fraction=0.5)
+    buffer.pop_goal_statistics()  # nothing sampled yet: empty, and counting starts here
+    s = buffer.sample(4000)
+    stats = buffer.pop_goal_statistics()
+    assert buffer.pop_goal_statistics() == {}
+    # SB3's ratio 0.8 relabelled, half of them from anywhere in the buffer
+    assert abs(stats["original_share"] - 0.2) < 0.03
+    assert abs(stats["same_episode_share"] - 0.4) < 0.03
+    assert abs(stats["buffer_share"] - 0.4) < 0.03
+    achieved = s.observations["achieved_goal"].numpy()
+    desired = s.observations["desired_goal"].numpy()
+    mask = s.mask.numpy().astype(bool)
+    reached = np.any((np.abs(achieved[:, 1:, 0] - desired[:, :-1, 0]) < 0.5) & mask, axis=1)
+    original = desired[:, 0, 0] == ORIGINAL_GOAL
+    assert stats["original_goal_reached"] == 0.0  # the stored goal is never reached
+    relabelled_reached = reached[~original].mean()
+    shares = stats["same_episode_share"] + stats["buffer_share"]
+    pooled = (stats["same_episode_share"] * stats["same_episode_goal_reached"]
+              + stats["buffer_share"] * stats["buffer_goal_reached"]) / shares
+    assert pooled == pytest.approx(relabelled_reached)
+    # a goal from later in the sequence's own episode is reached far more often
+    assert stats["same_episode_goal_reached"] > stats["buffer_goal_reached"] + 0.2
+
+
 def test_no_relabelling_keeps_the_stored_goal_and_reward() -> None:
     s = _filled("future", n_sampled_goal=0).sample(300)
     mask = s.mask.numpy().astype(bool)
@@ -156,8 +204,36 @@ def test_save_load_without_env_predicts_identically(tmp_path: Path) -> None:
     np.testing.assert_array_equal(state_a[1], state_b[1])
 
 
+def test_training_logs_where_the_replayed_goals_came_from() -> None:
+    env = make_vec_env(lambda: BitFlippingEnv(n_bits=4, max_steps=4), n_envs=1, seed=0)
+    model = LSTMDQNHER(
+        "MultiInputLstmPolicy",
+        env,
+        sequence_length=4,
+        lstm_hidden_size=8,
+        fc_before=(8,),
+        fc_after=(8,),
+        learning_starts=30,
+        batch_size=64,
+        buffer_goal_fraction=0.5,
+        seed=0,
+        device="cpu",
+    )
+    model.learn(100)
+    assert model.replay_buffer.buffer_goal_fraction == 0.5
+    model.train(gradient_steps=4, batch_size=64)
+    logged = model.logger.name_to_value
+    shares = [logged[f"her/{source}_share"] for source in ("original", "same_episode", "buffer")]
+    assert sum(shares) == pytest.approx(1.0)
+    assert all(share > 0.1 for share in shares)
+    assert 0.0 <= logged["her/same_episode_goal_reached"] <= 1.0
+
+
 def test_bad_strategy_is_named() -> None:
     with pytest.raises(ValueError, match="goal_selection_strategy='past'; allowed values"):
         HerSequenceReplayBuffer(10, GOAL_SPACE, spaces.Discrete(2), goal_selection_strategy="past")
+    allowed = r"buffer_goal_fraction=1.5; allowed values: numbers in \[0, 1\]"
+    with pytest.raises(ValueError, match=allowed):
+        HerSequenceReplayBuffer(10, GOAL_SPACE, spaces.Discrete(2), buffer_goal_fraction=1.5)
     with pytest.raises(ValueError, match="Dict with keys"):
         HerSequenceReplayBuffer(10, BOX, spaces.Discrete(2))

@@ -9,6 +9,11 @@ held over a whole sequence. Each sampled sequence is relabelled with probability
 - ``"final"``: the achieved goal of the episode's final observation;
 - ``"episode"``: the achieved goal of any observation after the episode's first.
 
+A fraction ``buffer_goal_fraction`` of the relabelled sequences instead takes the achieved
+goal of an observation drawn uniformly from everything stored, any episode: a goal that says
+nothing of the sequence's own future (the paper's Algorithm 1 also relabels with "k states
+throughout the entire training process").
+
 The new goal replaces ``desired_goal`` in every observation of the sequence (burn-in
 included) and rewards are recomputed with the env's vectorised ``compute_reward`` from the
 next observation's achieved goal, passing the stored goal-independent part as
@@ -34,6 +39,9 @@ from algos.buffers.sequence_buffer import NumpyObs, SequenceReplayBuffer
 
 ComputeReward = Callable[[np.ndarray, np.ndarray, Any], np.ndarray]
 GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
+# Where a sampled sequence's goal comes from: stored, relabelled from its own episode, or
+# relabelled from anywhere in the buffer.
+GOAL_SOURCES = ("original", "same_episode", "buffer")
 
 
 class HerSequenceReplayBuffer(SequenceReplayBuffer):
@@ -59,6 +67,7 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         compute_reward: ComputeReward | None = None,
         n_sampled_goal: int = 4,
         goal_selection_strategy: GoalSelectionStrategy | str = "future",
+        buffer_goal_fraction: float = 0.0,
         **kwargs: Any,
     ) -> None:
         if not isinstance(observation_space, spaces.Dict) or any(
@@ -87,16 +96,26 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
             raise ValueError(f"goal_selection_strategy={goal_selection_strategy!r} is not valid")
         if not isinstance(n_sampled_goal, int) or n_sampled_goal < 0:
             raise ValueError(f"n_sampled_goal={n_sampled_goal!r}; allowed values: integers >= 0")
+        if isinstance(buffer_goal_fraction, bool) or not 0.0 <= buffer_goal_fraction <= 1.0:
+            raise ValueError(
+                f"buffer_goal_fraction={buffer_goal_fraction!r}; allowed values: numbers in [0, 1]"
+            )
         self.goal_selection_strategy = goal_selection_strategy
         self.n_sampled_goal = n_sampled_goal
         self.her_ratio = 1.0 - 1.0 / (n_sampled_goal + 1)
+        self.buffer_goal_fraction = float(buffer_goal_fraction)
         self.env = env
         self.compute_reward = compute_reward
         self.reward_base = np.zeros((self.rows, self.n_envs), np.float32)
         # Length of the episode each row belongs to; 0 while the episode is still running.
         self.episode_length = np.zeros((self.rows, self.n_envs), np.int32)
-        # Which sequences of the batch being assembled got a new goal (set per sample).
+        # Which sequences of the batch being assembled got a new goal, and which of those
+        # took it from anywhere in the buffer (set per sample).
         self._relabelled = np.zeros(0, np.bool_)
+        self._from_buffer = np.zeros(0, np.bool_)
+        # Sums behind ``pop_goal_statistics``, per goal source: sequences, and sequences
+        # whose goal term (reward minus its goal-independent part) is nonzero at a real step.
+        self._goal_counts = {source: np.zeros(2, np.int64) for source in GOAL_SOURCES}
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -140,6 +159,10 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
             low = np.maximum(first + 1, self._oldest(env_idx))
         return self.rng.integers(low, final + 1)
 
+    def sample_buffer_goal_rows(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(env, absolute row)`` of ``n`` observations drawn uniformly from everything stored."""
+        return self._draw_candidates(n)
+
     def _transform_observations(
         self,
         env_idx: np.ndarray,
@@ -150,11 +173,19 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         assert isinstance(observations, dict)
         finished = self.episode_length[start % self.rows, env_idx] > 0
         relabel = (self.rng.random(len(start)) < self.her_ratio) & finished
-        self._relabelled = relabel
+        from_buffer = relabel & (self.rng.random(len(start)) < self.buffer_goal_fraction)
+        self._relabelled, self._from_buffer = relabel, from_buffer
         if not relabel.any():
             return observations, burn_obs
-        goal_rows = self.sample_goal_rows(env_idx[relabel], start[relabel])
-        goals = self.observations["achieved_goal"][goal_rows % self.rows, env_idx[relabel]]
+        goal_env, goal_rows = env_idx.copy(), start.copy()
+        same_episode = relabel & ~from_buffer
+        goal_rows[same_episode] = self.sample_goal_rows(env_idx[same_episode], start[same_episode])
+        goal_env[from_buffer], goal_rows[from_buffer] = self.sample_buffer_goal_rows(
+            int(from_buffer.sum())
+        )
+        goals = self.observations["achieved_goal"][
+            goal_rows[relabel] % self.rows, goal_env[relabel]
+        ]
         observations["desired_goal"][relabel] = goals[:, None]
         if burn_obs is not None:
             assert isinstance(burn_obs, dict)
@@ -166,7 +197,9 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
     ) -> np.ndarray:
         rewards = super()._rewards(env_idx, absolute, observations)
         relabel = self._relabelled
+        base_all = self.reward_base[absolute % self.rows, env_idx[:, None]]
         if not relabel.any():
+            self._count_goal_terms(env_idx, absolute, rewards - base_all)
             return rewards
         assert isinstance(observations, dict)
         length = absolute.shape[1]
@@ -180,7 +213,35 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
             {"reward_base": base.reshape(-1)},
         )
         rewards[relabel] = np.asarray(flat, np.float32).reshape(-1, length)
+        self._count_goal_terms(env_idx, absolute, rewards - base_all)
         return rewards
+
+    def _count_goal_terms(
+        self, env_idx: np.ndarray, absolute: np.ndarray, goal_term: np.ndarray
+    ) -> None:
+        real = self._sequence_mask(env_idx, absolute)
+        reached = np.any((goal_term != 0.0) & real, axis=1)
+        relabel, from_buffer = self._relabelled, self._from_buffer
+        for source, members in zip(
+            GOAL_SOURCES, (~relabel, relabel & ~from_buffer, from_buffer), strict=True
+        ):
+            self._goal_counts[source] += (int(members.sum()), int(reached[members].sum()))
+
+    def pop_goal_statistics(self) -> dict[str, float]:
+        """Per goal source, since the last call: its share of the sampled sequences
+        (``<source>_share``) and the share of those whose goal term is nonzero at some real
+        step (``<source>_goal_reached``: for the project's goal envs, the bonus was paid).
+        Sources: ``original`` (the stored goal), ``same_episode`` (the strategy's) and
+        ``buffer``. Empty when nothing was sampled."""
+        total = sum(int(counts[0]) for counts in self._goal_counts.values())
+        statistics: dict[str, float] = {}
+        for source, (sequences, reached) in self._goal_counts.items():
+            if total:
+                statistics[f"{source}_share"] = sequences / total
+            if sequences:
+                statistics[f"{source}_goal_reached"] = reached / sequences
+        self._goal_counts = {source: np.zeros(2, np.int64) for source in GOAL_SOURCES}
+        return statistics
 
     def _call_compute_reward(
         self, achieved: np.ndarray, desired: np.ndarray, info: dict[str, np.ndarray]

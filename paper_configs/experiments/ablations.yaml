@@ -538,3 +538,56 @@ variants:
       sequence_length: 20
       train_freq: 25
       aircraft.energy.enabled: true
+
+  # ---- round 16, fixed after round 15 and before it ran. Relabelling is what costs HER
+  # under the default reading: (c) (HER on LSTM-DQN, no head) wins 4 [1, 6] % against the
+  # expert, (d) (the same without relabelling) 38 [14, 62], 5 seeds each. Two accounts of
+  # why: (i) a goal achieved later in the sequence's own episode tells the Q-function how
+  # that episode goes on (hindsight bias: in a game with a stochastic opponent, a value
+  # conditioned on the achieved future is not the value of the state), or (ii) the real
+  # goal, the one evaluation acts on, is in a fifth of the replayed data and the goal input
+  # varies. (g): (c) with every relabelled goal drawn from anywhere in the buffer
+  # (`buffer_goal_fraction: 1`, any episode): the same share relabelled and the same
+  # variation of the goal input, but no link to the sequence's future. 5 seeds, compared
+  # with (c) and (d) on win % against the expert. If (g) - (c) lies above 0 and (g) - (d)
+  # spans 0, the cost is (i); if (g) - (c) spans 0 and (g) - (d) lies below 0, it is (ii);
+  # otherwise it is undecided. No rule rests on (g). (h): the default reading's
+  # LSTM-DQN-HER, head included, relabelled as the paper's Algorithm 1 says, "k state
+  # sequences in the same round" and "k states throughout the entire training process":
+  # half the relabelled goals from later in the same round, half from anywhere in the
+  # buffer (`buffer_goal_fraction: 0.5`), 5 seeds. Rule, written with the round: 0.5
+  # replaces the default's 0 (same-round goals only) in the default reading's LSTM-DQN-HER
+  # if its win % all interval of the difference against `_seq20_energy`, 5 seeds each,
+  # lies above 0. Both runs log, per goal source, how often a replayed sequence reaches its
+  # goal (`her/*` in each run's tensorboard log).
+  combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals:
+    description: combined_postures_easy_first_n8_seq20_energy_no_minimax with every relabelled goal drawn from anywhere in the buffer (LSTM-DQN-HER, no head)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_no_minimax, combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: false
+      buffer_goal_fraction: 1.0
+  combined_postures_easy_first_n8_seq20_energy_paper_goals:
+    description: combined_postures_easy_first_n8_seq20_energy with half the relabelled goals from the same round and half from anywhere in the buffer (LSTM-DQN-HER, the paper's Algorithm 1)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      buffer_goal_fraction: 0.5
