@@ -31,6 +31,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("export",): (f"{PACKAGE}.export", "copy the small files of finished runs to commit them"),
     ("check",): (f"{PACKAGE}.check", "compare a fixed-seed run's metrics with the reference"),
     ("tune",): (f"{PACKAGE}.tune", "optuna study over an algorithm's search space"),
+    ("probe", "goals"): (f"{PACKAGE}.probe_goals",
+                         "how much a goal-conditioned agent's values and actions follow its goal"),
     ("perf", "env"): (f"{PACKAGE}.perf_env", "environment throughput against the reference"),
     ("perf", "algos"): (f"{PACKAGE}.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
     ("perf", "train"): (f"{PACKAGE}.perf_train",

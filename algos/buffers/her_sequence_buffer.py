@@ -114,7 +114,7 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         self._relabelled = np.zeros(0, np.bool_)
         self._from_buffer = np.zeros(0, np.bool_)
         # Sums behind ``pop_goal_statistics``, per goal source: sequences, and sequences
-        # whose goal term (reward minus its goal-independent part) is nonzero at a real step.
+        # that reach their goal at a real step.
         self._goal_counts = {source: np.zeros(2, np.int64) for source in GOAL_SOURCES}
 
     def __getstate__(self) -> dict[str, Any]:
@@ -173,7 +173,9 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         assert isinstance(observations, dict)
         finished = self.episode_length[start % self.rows, env_idx] > 0
         relabel = (self.rng.random(len(start)) < self.her_ratio) & finished
-        from_buffer = relabel & (self.rng.random(len(start)) < self.buffer_goal_fraction)
+        from_buffer = np.zeros_like(relabel)
+        if self.buffer_goal_fraction > 0.0:  # no draw otherwise: a seed's stream stays as it was
+            from_buffer = relabel & (self.rng.random(len(start)) < self.buffer_goal_fraction)
         self._relabelled, self._from_buffer = relabel, from_buffer
         if not relabel.any():
             return observations, burn_obs
@@ -199,7 +201,7 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         relabel = self._relabelled
         base_all = self.reward_base[absolute % self.rows, env_idx[:, None]]
         if not relabel.any():
-            self._count_goal_terms(env_idx, absolute, rewards - base_all)
+            self._count_reached(env_idx, absolute, observations, rewards - base_all)
             return rewards
         assert isinstance(observations, dict)
         length = absolute.shape[1]
@@ -213,14 +215,26 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
             {"reward_base": base.reshape(-1)},
         )
         rewards[relabel] = np.asarray(flat, np.float32).reshape(-1, length)
-        self._count_goal_terms(env_idx, absolute, rewards - base_all)
+        self._count_reached(env_idx, absolute, observations, rewards - base_all)
         return rewards
 
-    def _count_goal_terms(
-        self, env_idx: np.ndarray, absolute: np.ndarray, goal_term: np.ndarray
+    def _count_reached(
+        self, env_idx: np.ndarray, absolute: np.ndarray, observations: NumpyObs,
+        goal_term: np.ndarray,
     ) -> None:
+        """Count, per goal source, the sequences whose goal is reached at a real step: where
+        the goal-dependent part of the reward is what it is with the goal achieved exactly."""
+        if self.compute_reward is None and self.env is None:
+            return  # nothing to compute rewards with (a model loaded only to act)
+        assert isinstance(observations, dict)
+        desired = observations["desired_goal"][:, : absolute.shape[1]]
+        flat = desired.reshape(-1, *desired.shape[2:])
+        at_goal = np.asarray(
+            self._call_compute_reward(flat, flat, {"reward_base": np.zeros(len(flat))}),
+            np.float32,
+        ).reshape(goal_term.shape)
         real = self._sequence_mask(env_idx, absolute)
-        reached = np.any((goal_term != 0.0) & real, axis=1)
+        reached = np.any(np.isclose(goal_term, at_goal, atol=1e-5) & real, axis=1)
         relabel, from_buffer = self._relabelled, self._from_buffer
         for source, members in zip(
             GOAL_SOURCES, (~relabel, relabel & ~from_buffer, from_buffer), strict=True
@@ -229,8 +243,8 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
 
     def pop_goal_statistics(self) -> dict[str, float]:
         """Per goal source, since the last call: its share of the sampled sequences
-        (``<source>_share``) and the share of those whose goal term is nonzero at some real
-        step (``<source>_goal_reached``: for the project's goal envs, the bonus was paid).
+        (``<source>_share``) and the share of those that reach their goal at some real step
+        (``<source>_goal_reached``).
         Sources: ``original`` (the stored goal), ``same_episode`` (the strategy's) and
         ``buffer``. Empty when nothing was sampled."""
         total = sum(int(counts[0]) for counts in self._goal_counts.values())
