@@ -591,3 +591,30 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       buffer_goal_fraction: 0.5
+
+  # ---- round 17, fixed after round 16 and before it ran. Round 16 put relabelling's cost on
+  # the hindsight in same-episode goals: without the head, goals drawn from anywhere in the
+  # buffer win 34 [17, 52] % against the expert, +31 [+14, +48] over same-episode goals and
+  # -4 [-29, +22] against no relabelling, and the goal probe finds the value following the
+  # goal far less (goal spread 0.42 against 2.15). The paper's half-and-half mix, head
+  # included, moved win % all by -4 [-17, +8]. (i): the default reading's LSTM-DQN-HER,
+  # minimax head included, with every relabelled goal from anywhere in the buffer (the
+  # paper's "k states throughout the entire training process" without its same-round half),
+  # 5 seeds. Rule, written with the round: `buffer_goal_fraction: 1` replaces 0 in the
+  # default reading's LSTM-DQN-HER if its win % all interval of the difference against
+  # `_seq20_energy`, 5 seeds each, lies above 0.
+  combined_postures_easy_first_n8_seq20_energy_buffer_goals:
+    description: combined_postures_easy_first_n8_seq20_energy with every relabelled goal drawn from anywhere in the buffer (LSTM-DQN-HER, head included)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      buffer_goal_fraction: 1.0
