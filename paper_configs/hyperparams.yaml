@@ -57,6 +57,10 @@ algorithms:
       # moves win % all by +0 [-13, +14] under the default reading, so k = 4 stays.
       goal_selection_strategy: future
       n_sampled_goal: 4
+      # buffer_goal_fraction (unset: 0, every relabelled goal from later in the same round):
+      # the share of relabelled sequences whose goal is achieved anywhere in the buffer, the
+      # paper's "k states throughout the entire training process". reports/ablations.md
+      # rounds 16-17 measure 0.5 and 1 under the default reading (docs/reading.md §9).
   lstm_dqn:                       # Table 3, row 2
     env_id: TZSG3D-v0
     minimax: false

@@ -95,5 +95,12 @@ default:
     # is not re-applied on seeds added for another round: `_stored` at seeds 3 and 4 is the
     # confirmation it needs. Round 15 ran it: at 5 seeds each the stored state gives
     # +4 [-1, +10] (against the expert -0.2 [-1.4, +1.0]), so the initial state stays zero.
+    # Rounds 16-17, LSTM-DQN-HER's relabelling (`buffer_goal_fraction`, unset = 0: every
+    # relabelled goal from later in the same round). Without the head, goals from anywhere
+    # in the buffer (`_no_minimax_buffer_goals`) win +31 [+14, +48] points against the expert
+    # over same-round goals: their cost is hindsight (docs/reading.md §9). The paper's
+    # half-and-half (`_paper_goals`) moves win % all by -4 [-17, +8] and buffer goals alone
+    # with the head (`_buffer_goals`) by +1 [-6, +7]; neither interval lies above 0, so by
+    # the rules fixed with the rounds the relabelling stays as it is.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}
