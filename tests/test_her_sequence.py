@@ -146,6 +146,22 @@ def test_goal_statistics_count_each_source_and_its_reached_goals() -> None:
     assert stats["same_episode_goal_reached"] > stats["buffer_goal_reached"] + 0.2
 
 
+def test_a_buffer_pickled_before_buffer_goals_samples_as_before() -> None:
+    buffer = _filled("future")
+    state = buffer.__getstate__()
+    for key in ("buffer_goal_fraction", "_from_buffer", "_goal_counts"):
+        del state[key]
+    old = HerSequenceReplayBuffer.__new__(HerSequenceReplayBuffer)
+    old.__setstate__(state)
+    old.compute_reward = _reward
+    assert old.buffer_goal_fraction == 0.0
+    expected = _filled("future").sample(200)
+    sample = old.sample(200)
+    np.testing.assert_array_equal(sample.observations["desired_goal"].numpy(),
+                                  expected.observations["desired_goal"].numpy())
+    assert old.pop_goal_statistics()["original_share"] > 0.0
+
+
 def test_no_relabelling_keeps_the_stored_goal_and_reward() -> None:
     s = _filled("future", n_sampled_goal=0).sample(300)
     mask = s.mask.numpy().astype(bool)

@@ -123,6 +123,14 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         state["compute_reward"] = None  # may be bound to the env
         return state
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # A buffer pickled before goals could come from the whole buffer: none did.
+        state.setdefault("buffer_goal_fraction", 0.0)
+        state.setdefault("_from_buffer", np.zeros(0, np.bool_))
+        state.setdefault("_goal_counts",
+                         {source: np.zeros(2, np.int64) for source in GOAL_SOURCES})
+        self.__dict__.update(state)
+
     def set_env(self, env: VecEnv) -> None:
         self.env = env
 
