@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -56,6 +57,14 @@ def _filled(
             reward = _reward(nxt, obs["desired_goal"], {"reward_base": 0.01 * t})
             buffer.add(obs, next_obs, np.array([0]), reward, np.array([done]), [info])
     return buffer
+
+
+def _bit_flipping_her(n_envs: int = 1, **kwargs: Any) -> tuple[LSTMDQNHER, Any]:
+    """A small LSTM-DQN-HER on SB3's 4-bit flipping task, and its VecEnv."""
+    env = make_vec_env(lambda: BitFlippingEnv(n_bits=4, max_steps=4), n_envs=n_envs, seed=0)
+    model = LSTMDQNHER("MultiInputLstmPolicy", env, sequence_length=4, lstm_hidden_size=8,
+                       fc_before=(8,), fc_after=(8,), seed=0, device="cpu", **kwargs)
+    return model, env
 
 
 @pytest.mark.parametrize("strategy", ["future", "final", "episode"])
@@ -171,19 +180,7 @@ def test_no_relabelling_keeps_the_stored_goal_and_reward() -> None:
 
 
 def test_rewards_come_from_the_envs_compute_reward_through_the_vec_env() -> None:
-    env = make_vec_env(lambda: BitFlippingEnv(n_bits=4, max_steps=4), n_envs=2, seed=0)
-    model = LSTMDQNHER(
-        "MultiInputLstmPolicy",
-        env,
-        sequence_length=4,
-        lstm_hidden_size=8,
-        fc_before=(8,),
-        fc_after=(8,),
-        learning_starts=10_000,  # only collect
-        buffer_size=1000,
-        seed=0,
-        device="cpu",
-    )
+    model, _ = _bit_flipping_her(n_envs=2, learning_starts=10_000, buffer_size=1000)  # collect
     model.learn(200)
     s = model.replay_buffer.sample(256)
     mask = s.mask.numpy().astype(bool)
@@ -195,20 +192,8 @@ def test_rewards_come_from_the_envs_compute_reward_through_the_vec_env() -> None
 
 
 def test_save_load_without_env_predicts_identically(tmp_path: Path) -> None:
-    env = make_vec_env(lambda: BitFlippingEnv(n_bits=4, max_steps=4), n_envs=1, seed=0)
-    model = LSTMDQNHER(
-        "MultiInputLstmPolicy",
-        env,
-        sequence_length=4,
-        lstm_hidden_size=8,
-        fc_before=(8,),
-        fc_after=(8,),
-        learning_starts=30,
-        batch_size=8,
-        goal_selection_strategy="final",
-        seed=0,
-        device="cpu",
-    )
+    model, env = _bit_flipping_her(learning_starts=30, batch_size=8,
+                                   goal_selection_strategy="final")
     model.learn(100)
     model.save(tmp_path / "her.zip")
     loaded = LSTMDQNHER.load(tmp_path / "her.zip", device="cpu")
@@ -221,20 +206,7 @@ def test_save_load_without_env_predicts_identically(tmp_path: Path) -> None:
 
 
 def test_training_logs_where_the_replayed_goals_came_from() -> None:
-    env = make_vec_env(lambda: BitFlippingEnv(n_bits=4, max_steps=4), n_envs=1, seed=0)
-    model = LSTMDQNHER(
-        "MultiInputLstmPolicy",
-        env,
-        sequence_length=4,
-        lstm_hidden_size=8,
-        fc_before=(8,),
-        fc_after=(8,),
-        learning_starts=30,
-        batch_size=64,
-        buffer_goal_fraction=0.5,
-        seed=0,
-        device="cpu",
-    )
+    model, _ = _bit_flipping_her(learning_starts=30, batch_size=64, buffer_goal_fraction=0.5)
     model.learn(100)
     assert model.replay_buffer.buffer_goal_fraction == 0.5
     model.train(gradient_steps=4, batch_size=64)

@@ -44,6 +44,11 @@ GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
 GOAL_SOURCES = ("original", "same_episode", "buffer")
 
 
+def _empty_goal_counts() -> dict[str, np.ndarray]:
+    """Per goal source: sequences sampled, and those that reached their goal."""
+    return {source: np.zeros(2, np.int64) for source in GOAL_SOURCES}
+
+
 class HerSequenceReplayBuffer(SequenceReplayBuffer):
     """:class:`SequenceReplayBuffer` for Dict goal observations with sequence hindsight relabelling.
 
@@ -113,9 +118,7 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         # took it from anywhere in the buffer (set per sample).
         self._relabelled = np.zeros(0, np.bool_)
         self._from_buffer = np.zeros(0, np.bool_)
-        # Sums behind ``pop_goal_statistics``, per goal source: sequences, and sequences
-        # that reach their goal at a real step.
-        self._goal_counts = {source: np.zeros(2, np.int64) for source in GOAL_SOURCES}
+        self._goal_counts = _empty_goal_counts()  # behind ``pop_goal_statistics``
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -127,8 +130,7 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         # A buffer pickled before goals could come from the whole buffer: none did.
         state.setdefault("buffer_goal_fraction", 0.0)
         state.setdefault("_from_buffer", np.zeros(0, np.bool_))
-        state.setdefault("_goal_counts",
-                         {source: np.zeros(2, np.int64) for source in GOAL_SOURCES})
+        state.setdefault("_goal_counts", _empty_goal_counts())
         self.__dict__.update(state)
 
     def set_env(self, env: VecEnv) -> None:
@@ -167,10 +169,6 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
             low = np.maximum(first + 1, self._oldest(env_idx))
         return self.rng.integers(low, final + 1)
 
-    def sample_buffer_goal_rows(self, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(env, absolute row)`` of ``n`` observations drawn uniformly from everything stored."""
-        return self._draw_candidates(n)
-
     def _transform_observations(
         self,
         env_idx: np.ndarray,
@@ -190,7 +188,8 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         goal_env, goal_rows = env_idx.copy(), start.copy()
         same_episode = relabel & ~from_buffer
         goal_rows[same_episode] = self.sample_goal_rows(env_idx[same_episode], start[same_episode])
-        goal_env[from_buffer], goal_rows[from_buffer] = self.sample_buffer_goal_rows(
+        # from anywhere: uniform over every stored observation, any env and episode
+        goal_env[from_buffer], goal_rows[from_buffer] = self._draw_candidates(
             int(from_buffer.sum())
         )
         goals = self.observations["achieved_goal"][
@@ -203,46 +202,38 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
         return observations, burn_obs
 
     def _rewards(
-        self, env_idx: np.ndarray, absolute: np.ndarray, observations: NumpyObs
+        self, env_idx: np.ndarray, absolute: np.ndarray, observations: NumpyObs,
+        mask: np.ndarray,
     ) -> np.ndarray:
-        rewards = super()._rewards(env_idx, absolute, observations)
-        relabel = self._relabelled
-        base_all = self.reward_base[absolute % self.rows, env_idx[:, None]]
-        if not relabel.any():
-            self._count_reached(env_idx, absolute, observations, rewards - base_all)
-            return rewards
+        rewards = super()._rewards(env_idx, absolute, observations, mask)
         assert isinstance(observations, dict)
+        relabel = self._relabelled
+        base = self.reward_base[absolute % self.rows, env_idx[:, None]]
         length = absolute.shape[1]
-        next_achieved = observations["achieved_goal"][relabel, 1 : length + 1]
-        desired = observations["desired_goal"][relabel, :length]
-        base = self.reward_base[absolute[relabel] % self.rows, env_idx[relabel, None]]
-        goal_shape = next_achieved.shape[2:]
-        flat = self._call_compute_reward(
-            next_achieved.reshape(-1, *goal_shape),
-            desired.reshape(-1, *goal_shape),
-            {"reward_base": base.reshape(-1)},
-        )
-        rewards[relabel] = np.asarray(flat, np.float32).reshape(-1, length)
-        self._count_reached(env_idx, absolute, observations, rewards - base_all)
+        if relabel.any():
+            next_achieved = observations["achieved_goal"][relabel, 1 : length + 1]
+            desired = observations["desired_goal"][relabel, :length]
+            goal_shape = next_achieved.shape[2:]
+            flat = self._call_compute_reward(
+                next_achieved.reshape(-1, *goal_shape),
+                desired.reshape(-1, *goal_shape),
+                {"reward_base": base[relabel].reshape(-1)},
+            )
+            rewards[relabel] = np.asarray(flat, np.float32).reshape(-1, length)
+        self._count_reached(observations["desired_goal"][:, 0], rewards - base, mask)
         return rewards
 
-    def _count_reached(
-        self, env_idx: np.ndarray, absolute: np.ndarray, observations: NumpyObs,
-        goal_term: np.ndarray,
-    ) -> None:
-        """Count, per goal source, the sequences whose goal is reached at a real step: where
-        the goal-dependent part of the reward is what it is with the goal achieved exactly."""
+    def _count_reached(self, goals: np.ndarray, goal_term: np.ndarray, mask: np.ndarray) -> None:
+        """Count, per goal source, the sequences that reach their goal (one per sequence,
+        ``goals``) at a real step: where the goal-dependent part of the reward is what it is
+        with the goal achieved exactly."""
         if self.compute_reward is None and self.env is None:
             return  # nothing to compute rewards with (a model loaded only to act)
-        assert isinstance(observations, dict)
-        desired = observations["desired_goal"][:, : absolute.shape[1]]
-        flat = desired.reshape(-1, *desired.shape[2:])
         at_goal = np.asarray(
-            self._call_compute_reward(flat, flat, {"reward_base": np.zeros(len(flat))}),
+            self._call_compute_reward(goals, goals, {"reward_base": np.zeros(len(goals))}),
             np.float32,
-        ).reshape(goal_term.shape)
-        real = self._sequence_mask(env_idx, absolute)
-        reached = np.any(np.isclose(goal_term, at_goal, atol=1e-5) & real, axis=1)
+        )
+        reached = np.any(np.isclose(goal_term, at_goal[:, None], atol=1e-5) & mask, axis=1)
         relabel, from_buffer = self._relabelled, self._from_buffer
         for source, members in zip(
             GOAL_SOURCES, (~relabel, relabel & ~from_buffer, from_buffer), strict=True
@@ -262,7 +253,7 @@ class HerSequenceReplayBuffer(SequenceReplayBuffer):
                 statistics[f"{source}_share"] = sequences / total
             if sequences:
                 statistics[f"{source}_goal_reached"] = reached / sequences
-        self._goal_counts = {source: np.zeros(2, np.int64) for source in GOAL_SOURCES}
+        self._goal_counts = _empty_goal_counts()
         return statistics
 
     def _call_compute_reward(

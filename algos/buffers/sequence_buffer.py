@@ -329,7 +329,7 @@ class SequenceReplayBuffer(BaseBuffer):
         observations, burn_obs = self._transform_observations(
             env_idx, start, observations, burn_obs
         )
-        rewards = self._rewards(env_idx, absolute[:, :length], observations)
+        rewards = self._rewards(env_idx, absolute[:, :length], observations, mask)
         opponent = (
             None
             if self.opponent_actions is None
@@ -385,9 +385,11 @@ class SequenceReplayBuffer(BaseBuffer):
         return observations, burn_obs
 
     def _rewards(
-        self, env_idx: np.ndarray, absolute: np.ndarray, observations: NumpyObs
+        self, env_idx: np.ndarray, absolute: np.ndarray, observations: NumpyObs,
+        mask: np.ndarray,
     ) -> np.ndarray:
-        """Hook for recomputed rewards (HER); the base buffer returns what was stored."""
+        """Hook for recomputed rewards (HER; ``mask``: the sequences' real steps); the base
+        buffer returns what was stored."""
         return self.rewards[absolute % self.rows, env_idx[:, None]]
 
     def _obs_to_torch(self, obs: NumpyObs, env: VecNormalize | None) -> TensorObs:
