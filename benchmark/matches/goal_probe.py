@@ -37,7 +37,7 @@ import torch as th
 from algos.minimax import solve_matrix_games
 from benchmark.experiments.export import finished_runs
 from benchmark.experiments.runs import RunPaths, load_model, make_vector_env
-from benchmark.reporting.ablations import t_interval
+from benchmark.reporting.ablations import rate_interval, t_interval
 from benchmark.reporting.report_file import markdown_table
 
 GOAL_ENV = "TZSG3D-Goal-v0"
@@ -116,17 +116,20 @@ def probe_goals(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_
     policy = model.policy
     goal_spreads, agreements, real_values = [], [], []
     for r in range(rounds):
-        for t in decisions:
-            if length[r] <= t:
-                continue
-            batch = {key: np.repeat(np.stack([step[key][r] for step in history[: t + 1]])[None],
-                                    len(goals), axis=0) for key in history[0]}
-            batch["desired_goal"][:] = goals[:, None, :]
-            with th.no_grad():
-                features = policy.features({k: th.as_tensor(v, device=policy.device)
-                                            for k, v in batch.items()}, 2)
-                q, _ = policy.q_net(features)
-            values, actions = state_values(policy, q[:, -1].cpu())
+        probed = [t for t in decisions if length[r] > t]
+        if not probed:
+            continue
+        # One unroll from the zero state per round and goal: its output at step t is that
+        # of the observations up to t alone (the network is causal).
+        batch = {key: np.repeat(np.stack([step[key][r] for step in history[: max(probed) + 1]])
+                                [None], len(goals), axis=0) for key in history[0]}
+        batch["desired_goal"][:] = goals[:, None, :]
+        with th.no_grad():
+            features = policy.features({k: th.as_tensor(v, device=policy.device)
+                                        for k, v in batch.items()}, 2)
+            q, _ = policy.q_net(features)
+        for t in probed:
+            values, actions = state_values(policy, q[:, t].cpu())
             goal_spreads.append(float(values.std()))
             agreements.append(float(np.mean(actions[1:] == actions[0])))
             real_values.append(float(values[0]))
@@ -170,13 +173,8 @@ def replayed_goals_reached(run: RunPaths) -> dict[str, float]:
             if (tag := f"her/{source}_goal_reached") in tags}
 
 
-def _interval(values: Sequence[float], digits: int, high_bound: float = np.inf) -> str:
-    """Mean [95 % interval] over seeds, the interval clipped to ``[0, high_bound]``."""
-    mean, low, high = t_interval(values)
-    low, high = max(low, 0.0), min(high, high_bound)
-    if low == high:
-        return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+def _interval(values: Sequence[float], high_bound: float = np.inf) -> str:
+    return rate_interval(*t_interval(values), high_bound=high_bound)
 
 
 def build_goal_probe_report(runs_root: Path | str, groups: list[str], command: str,
@@ -226,16 +224,16 @@ def build_goal_probe_report(runs_root: Path | str, groups: list[str], command: s
         for source, _ in REPLAY_SOURCES:
             values = [reached[run.root][source] for run, _, _ in found
                       if source in reached[run.root]]
-            cells.append(_interval(values, 2, 1.0) if values else "–")
+            cells.append(_interval(values, 1.0) if values else "–")
         return cells
 
     sources = [label for _, label in REPLAY_SOURCES]
     header = ["group", "algorithm", "seeds", "goal spread", "state spread", "agreement",
               *sources]
     rows = [[group, algo, len(found),
-             _interval([p.goal_spread for _, _, p in found], 2),
-             _interval([p.state_spread for _, _, p in found], 2),
-             _interval([p.greedy_agreement for _, _, p in found], 2, 1.0),
+             _interval([p.goal_spread for _, _, p in found]),
+             _interval([p.state_spread for _, _, p in found]),
+             _interval([p.greedy_agreement for _, _, p in found], 1.0),
              *reached_cells(found)]
             for (group, algo), found in probes.items()]
     lines += markdown_table(header, rows) + ["", "## Per run", ""]

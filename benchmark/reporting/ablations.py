@@ -123,10 +123,13 @@ def percent_interval(mean: float, low: float, high: float) -> str:
     return f"{100 * mean:.0f} [{100 * max(low, 0.0):.0f}, {100 * min(high, 1.0):.0f}]"
 
 
-def _rate(mean: float, low: float, high: float) -> str:
+def rate_interval(mean: float, low: float, high: float, high_bound: float = math.inf) -> str:
+    """``mean [low, high]`` to two decimals, the interval clipped to ``[0, high_bound]``."""
     if math.isnan(mean):
         return "–"
-    return f"{mean:.2f}" if low == high else f"{mean:.2f} [{max(low, 0.0):.2f}, {high:.2f}]"
+    if low == high:
+        return f"{mean:.2f}"
+    return f"{mean:.2f} [{max(low, 0.0):.2f}, {min(high, high_bound):.2f}]"
 
 
 def chosen_reference(variant: str, names: Sequence[str], present: Sequence[str],
@@ -161,7 +164,7 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
             row[label] = percent_interval(*t_interval(_per_seed(runs, None, metric).to_list()))
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
-            row[label] = _rate(*t_interval(_per_seed(runs, None, metric).to_list()))
+            row[label] = rate_interval(*t_interval(_per_seed(runs, None, metric).to_list()))
         reference = chosen_reference(variant, names, present,
                                      (compared_with or {}).get(variant))
         seeds = min(runs["seed"].nunique(),
