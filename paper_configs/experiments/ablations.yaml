@@ -618,3 +618,48 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       buffer_goal_fraction: 1.0
+
+  # ---- round 18, fixed after round 17 and before it ran. With relabelled goals drawn from
+  # anywhere in the buffer, the minimax head costs LSTM-DQN-HER 30 [12, 47] points against
+  # the expert (17 (i) against 16 (g), 5 seeds each), and the default reading's LSTM-DQN-HER
+  # (head, same-episode goals) wins 1 %. Is that cost the head's, on any learner, or HER's
+  # with the head? (j): the default reading's LSTM-DQN with the minimax head; (k): the
+  # default reading's Double DQN with the minimax head (the feed-forward joint-action
+  # network of `algos/minimax_dqn.py`). 5 seeds each, compared with the default rows of the
+  # same algorithm on win % against the expert and win % all. If both differences against
+  # the expert lie below 0, the head's cost is the head's on these learners; if both span 0,
+  # it is tied to HER; otherwise undecided. No rule rests on round 18: the head is part of
+  # the paper's method, not of a reading. Every head run is also read by `bench probe
+  # head`, fixed with the round: at each decision of 10 greedy rounds against the expert
+  # from fig9c, how mixed the maximin strategy is, how often the column the strategy is
+  # valued at (the opponent's best reply) is the expert's actual action, and how the
+  # maximin value compares with the value of the action against the actual reply and with
+  # the discounted return the round went on to pay.
+  combined_postures_easy_first_n8_seq20_energy_minimax:
+    description: combined_postures_easy_first_n8_seq20_energy with the minimax head (LSTM-DQN)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+  combined_postures_easy_first_n8_energy_minimax:
+    description: combined_postures_easy_first_n8_energy with the minimax head (Double DQN)
+    algorithms: [ddqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+      minimax: true
