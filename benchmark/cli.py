@@ -33,6 +33,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("tune",): (f"{PACKAGE}.tune", "optuna study over an algorithm's search space"),
     ("probe", "goals"): (f"{PACKAGE}.probe_goals",
                          "how much a goal-conditioned agent's values and actions follow its goal"),
+    ("probe", "head"): (f"{PACKAGE}.probe_head",
+                        "how a minimax-head agent values the opponent it actually meets"),
     ("perf", "env"): (f"{PACKAGE}.perf_env", "environment throughput against the reference"),
     ("perf", "algos"): (f"{PACKAGE}.perf_algos", "solver, LSTM and replay-buffer benchmarks"),
     ("perf", "train"): (f"{PACKAGE}.perf_train",

@@ -24,7 +24,6 @@ their goal, per goal source (``her/*``, logged by LSTM-DQN-HER's training).
 from __future__ import annotations
 
 import datetime as dt
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -35,9 +34,8 @@ import numpy as np
 import torch as th
 
 from algos.minimax import solve_matrix_games
-from benchmark.experiments.export import finished_runs
-from benchmark.experiments.runs import RunPaths, load_model, make_vector_env
-from benchmark.reporting.ablations import rate_interval, t_interval
+from benchmark.experiments.runs import RunPaths, make_vector_env
+from benchmark.matches.probe_runs import ProbedRun, interval_cell, last_checkpoint, probe_groups
 from benchmark.reporting.report_file import markdown_table
 
 GOAL_ENV = "TZSG3D-Goal-v0"
@@ -146,11 +144,7 @@ def probe_run(run: RunPaths, rounds: int = PROBE_ROUNDS, seed: int = 0,
     config = run.load_config()
     if config.env_id != GOAL_ENV:
         raise ValueError(f"{run.root}: trained on {config.env_id}, not {GOAL_ENV}: no goal input")
-    checkpoints = run.checkpoints()
-    if not checkpoints:
-        raise FileNotFoundError(f"{run.root}: no checkpoint on disk")
-    timesteps, path = checkpoints[-1]
-    model = load_model(run, path, device="cpu")
+    timesteps, model = last_checkpoint(run)
 
     def make_env(n: int) -> Any:
         return make_vector_env(config, n, opponent, fixed_posture=True, autoreset=False)
@@ -173,31 +167,19 @@ def replayed_goals_reached(run: RunPaths) -> dict[str, float]:
             if (tag := f"her/{source}_goal_reached") in tags}
 
 
-def _interval(values: Sequence[float], high_bound: float = np.inf) -> str:
-    return rate_interval(*t_interval(values), high_bound=high_bound)
-
-
 def build_goal_probe_report(runs_root: Path | str, groups: list[str], command: str,
                             rounds: int = PROBE_ROUNDS, seed: int = 0,
                             progress: bool = True) -> str:
     """The Markdown of the report: one row per run group and algorithm (means over seeds,
     Student-t 95 % intervals), then one row per run."""
     started = time.perf_counter()
-    runs = [run for run in finished_runs(runs_root, groups)
-            if run.load_config().env_id == GOAL_ENV]
-    if not runs:
-        raise FileNotFoundError(f"no finished run on {GOAL_ENV} in {', '.join(groups)} "
-                                f"under {runs_root}")
-    probes: dict[tuple[str, str], list[tuple[RunPaths, int, GoalProbe]]] = {}
-    reached: dict[Path, dict[str, float]] = {}
-    for run in runs:
-        timesteps, probe = probe_run(run, rounds, seed)
-        probes.setdefault((run.root.parts[-4], run.root.parts[-3]), []).append(
-            (run, timesteps, probe))
-        reached[run.root] = replayed_goals_reached(run)
-        if progress:
-            print(f"  {run.root} step {timesteps}: goal spread {probe.goal_spread:.2f}, "
-                  f"agreement {probe.greedy_agreement:.2f}", file=sys.stderr, flush=True)
+    probes = probe_groups(
+        runs_root, groups, lambda run: run.load_config().env_id == GOAL_ENV, f"on {GOAL_ENV}",
+        lambda run: probe_run(run, rounds, seed),
+        lambda p: f"goal spread {p.goal_spread:.2f}, agreement {p.greedy_agreement:.2f}",
+        progress)
+    reached = {run.root: replayed_goals_reached(run)
+               for found in probes.values() for run, _, _ in found}
     decisions = ", ".join(str(t) for t in PROBE_DECISIONS)
     lines = [
         "# How much the goal input moves a goal-conditioned agent", "",
@@ -219,21 +201,21 @@ def build_goal_probe_report(runs_root: Path | str, groups: list[str], command: s
         "with a Student-t 95 % interval (`benchmark/matches/goal_probe.py`).", "",
     ]
 
-    def reached_cells(found: list[tuple[RunPaths, int, GoalProbe]]) -> list[str]:
+    def reached_cells(found: list[ProbedRun]) -> list[str]:
         cells = []
         for source, _ in REPLAY_SOURCES:
             values = [reached[run.root][source] for run, _, _ in found
                       if source in reached[run.root]]
-            cells.append(_interval(values, 1.0) if values else "–")
+            cells.append(interval_cell(values, 1.0) if values else "–")
         return cells
 
     sources = [label for _, label in REPLAY_SOURCES]
     header = ["group", "algorithm", "seeds", "goal spread", "state spread", "agreement",
               *sources]
     rows = [[group, algo, len(found),
-             _interval([p.goal_spread for _, _, p in found]),
-             _interval([p.state_spread for _, _, p in found]),
-             _interval([p.greedy_agreement for _, _, p in found], 1.0),
+             interval_cell([p.goal_spread for _, _, p in found]),
+             interval_cell([p.state_spread for _, _, p in found]),
+             interval_cell([p.greedy_agreement for _, _, p in found], 1.0),
              *reached_cells(found)]
             for (group, algo), found in probes.items()]
     lines += markdown_table(header, rows) + ["", "## Per run", ""]

@@ -123,13 +123,14 @@ def percent_interval(mean: float, low: float, high: float) -> str:
     return f"{100 * mean:.0f} [{100 * max(low, 0.0):.0f}, {100 * min(high, 1.0):.0f}]"
 
 
-def rate_interval(mean: float, low: float, high: float, high_bound: float = math.inf) -> str:
-    """``mean [low, high]`` to two decimals, the interval clipped to ``[0, high_bound]``."""
+def rate_interval(mean: float, low: float, high: float, high_bound: float = math.inf,
+                  low_bound: float = 0.0) -> str:
+    """``mean [low, high]`` to two decimals, the interval clipped to ``[low_bound, high_bound]``."""
     if math.isnan(mean):
         return "–"
     if low == high:
         return f"{mean:.2f}"
-    return f"{mean:.2f} [{max(low, 0.0):.2f}, {min(high, high_bound):.2f}]"
+    return f"{mean:.2f} [{max(low, low_bound):.2f}, {min(high, high_bound):.2f}]"
 
 
 def chosen_reference(variant: str, names: Sequence[str], present: Sequence[str],
