@@ -663,3 +663,36 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
       minimax: true
+
+  # ---- round 19, fixed while round 18 trained, before any of its results and before this
+  # round ran. `bench probe head`'s value columns, read on the default reading's finished
+  # runs (10 greedy rounds against the expert from fig9c, last checkpoint), find every
+  # algorithm's value nearly flat: its standard deviation over decisions is 2.6 to 9 while
+  # the discounted returns it predicts run from -100 to +230, its correlation with them is
+  # 0.1 to 0.3, and one decision before a kill (+100) or a crash (-100) LSTM-DQN's value is
+  # about 45 either way. The training loss is SB3's Huber loss, whose gradient is bounded by
+  # 1: a rare TD error of 100 (the outcome's reward, a fraction of a percent of the replayed
+  # transitions) pulls no harder than an error of 1, so the outcome is fitted slowly if at
+  # all. The paper's loss (Eq. 22) is the squared one. (l): the default reading's LSTM-DQN
+  # and LSTM-DQN-HER with `loss: mse`, 5 seeds each, compared with `_seq20_energy` (5 seeds
+  # each) on win % all and against the expert. Rule, written with the round: `mse` replaces
+  # `huber` in the default reading's recurrent rows if LSTM-DQN-HER's win % all interval of
+  # the difference lies above 0 and LSTM-DQN's does not lie below 0. The mechanism is read
+  # by `bench probe head` on both: the squared loss should raise the spread of the value
+  # and its correlation with the return; if it wins without either rising, the account
+  # above is not why.
+  combined_postures_easy_first_n8_seq20_energy_mse:
+    description: combined_postures_easy_first_n8_seq20_energy with the paper's squared TD loss (Eq. 22) instead of Huber (LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      loss: mse
