@@ -10,11 +10,14 @@ of the next state's matrix game.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch as th
 from stable_baselines3 import DQN
 from stable_baselines3.common.type_aliases import PyTorchObs
-from torch.nn import functional as F
+
+from algos.losses import check_loss, td_loss
 
 __all__ = ["DDQN", "TDTargetDQN"]
 
@@ -24,7 +27,14 @@ class TDTargetDQN(DQN):
 
     The TD target stays ``r + (1 - done) * discount * V(s')`` with SB3's n-step
     ``discounts`` when the buffer provides them (``gamma`` otherwise).
+
+    :param loss: ``"huber"`` (SB3's, the default) or ``"mse"`` (the paper's Eq. 18);
+        ``algos.losses``. The other parameters are SB3 ``DQN``'s.
     """
+
+    def __init__(self, *args: Any, loss: str = "huber", **kwargs: Any) -> None:
+        self.loss = check_loss(loss)
+        super().__init__(*args, **kwargs)
 
     def next_state_values(self, next_observations: PyTorchObs) -> th.Tensor:
         """Vanilla DQN: ``max_a Q_target(s', a)``, shape ``[B, 1]``."""
@@ -50,7 +60,7 @@ class TDTargetDQN(DQN):
             current_q_values = self.q_net(replay_data.observations)
             current_q_values = th.gather(current_q_values, dim=1, index=replay_data.actions.long())
 
-            loss = F.smooth_l1_loss(current_q_values, target_q_values)
+            loss = td_loss(current_q_values, target_q_values, self.loss)
             losses.append(loss.item())
 
             self.policy.optimizer.zero_grad()

@@ -44,11 +44,11 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from torch.nn import functional as F
 
 from algos.buffers.sequence_buffer import INITIAL_STATES, SequenceReplayBuffer, SequenceSamples
+from algos.losses import check_loss, td_loss
 from algos.minimax import double_minimax_value, solve_matrix_games
 from algos.policies.recurrent_q import RecurrentQNetwork, RecurrentQPolicy
 
 SelfLSTMDQN = TypeVar("SelfLSTMDQN", bound="LSTMDQN")
-LOSSES = ("huber", "mse")
 
 
 class LSTMDQN(DQN):
@@ -122,8 +122,7 @@ class LSTMDQN(DQN):
     ) -> None:
         if initial_state not in INITIAL_STATES:
             raise ValueError(f"initial_state={initial_state!r}; allowed values: {INITIAL_STATES}")
-        if loss not in LOSSES:
-            raise ValueError(f"loss={loss!r}; allowed values: {LOSSES}")
+        check_loss(loss)
         for name, value, minimum in (
             ("sequence_length", sequence_length, 1),
             ("burn_in", burn_in, 0),
@@ -437,10 +436,7 @@ class LSTMDQN(DQN):
             taken = taken * self.n_opponent_actions + samples.opponent_actions
         q_taken = q_online.gather(-1, taken.unsqueeze(-1)).squeeze(-1)
         targets = self.sequence_targets(samples, target_state, q_online_next)
-        if self.loss == "huber":
-            per_step = F.smooth_l1_loss(q_taken, targets, reduction="none")
-        else:
-            per_step = 0.5 * (q_taken - targets) ** 2
+        per_step = td_loss(q_taken, targets, self.loss, reduction="none")
         return (per_step * samples.mask).sum() / samples.mask.sum().clamp_min(1.0)
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
