@@ -696,3 +696,22 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       loss: mse
+  # (m), added to round 19 before any of its runs started: Double DQN, whose value is as
+  # flat (spread 2.6, correlation 0.26), with the squared loss (now a switch of
+  # `TDTargetDQN`, so of Double DQN and every minimax head; SB3's own DQN, the `dqn` and
+  # `dueling_dqn` rows, keeps Huber). 5 seeds, compared with `_energy` (5 seeds). Rule: `mse`
+  # replaces `huber` in the default reading's Double DQN if its win % all interval of the
+  # difference lies above 0.
+  combined_postures_easy_first_n8_energy_mse:
+    description: combined_postures_easy_first_n8_energy with the paper's squared TD loss (Eq. 18) instead of Huber (Double DQN)
+    algorithms: [ddqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+      loss: mse
