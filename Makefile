@@ -57,9 +57,9 @@ reproduce: check-lock $(STAMP)
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
-# reading's rows, round 14's, round 12's `_stored` and rounds 16-17's, see rounds 14-17), then
-# the report (reports/ablations.md beside REPORT.md), the posture reports and the goal probe
-# of the LSTM-DQN-HER rows. Resumable: finished runs are kept.
+# reading's rows, round 14's, round 12's `_stored` and rounds 16-19's, see rounds 14-19), then
+# the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
+# of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy \
 	combined_postures_easy_first_n8_seq20_energy_no_minimax \
@@ -68,7 +68,11 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy_stored \
 	combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
 	combined_postures_easy_first_n8_seq20_energy_paper_goals \
-	combined_postures_easy_first_n8_seq20_energy_buffer_goals
+	combined_postures_easy_first_n8_seq20_energy_buffer_goals \
+	combined_postures_easy_first_n8_seq20_energy_minimax \
+	combined_postures_easy_first_n8_energy_minimax \
+	combined_postures_easy_first_n8_seq20_energy_mse \
+	combined_postures_easy_first_n8_energy_mse
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \
@@ -94,6 +98,17 @@ ablations: check-lock $(STAMP)
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_k1 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_paper_goals \
+		ablations.combined_postures_easy_first_n8_seq20_energy_buffer_goals \
+		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax \
+		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
+		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel
+	$(VENV)/bin/bench probe head --runs runs --markdown reports/ablations_head_probe.md \
+		--groups ablations.combined_postures_easy_first_n8_energy \
+		ablations.combined_postures_easy_first_n8_energy_minimax \
+		ablations.combined_postures_easy_first_n8_energy_mse \
+		ablations.combined_postures_easy_first_n8_seq20_energy \
+		ablations.combined_postures_easy_first_n8_seq20_energy_minimax \
+		ablations.combined_postures_easy_first_n8_seq20_energy_mse \
 		ablations.combined_postures_easy_first_n8_seq20_energy_buffer_goals \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
