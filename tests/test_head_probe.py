@@ -129,3 +129,12 @@ def test_the_command_names_a_missing_group(tmp_path: Any, capsys: Any) -> None:
                  "--markdown", str(out)])
     assert code == 2 and not out.exists()
     assert "no finished run in ablations.none" in capsys.readouterr().err
+
+
+def test_the_command_names_an_unknown_opponent(tmp_path: Any, capsys: Any) -> None:
+    from benchmark.cli import main
+
+    code = main(["probe", "head", "--runs", str(tmp_path), "--groups", "ablations.none",
+                 "--markdown", str(tmp_path / "probe.md"), "--opponent", "ace"])
+    assert code == 2
+    assert "--opponent 'ace'; allowed: expert, pursuit" in capsys.readouterr().err
