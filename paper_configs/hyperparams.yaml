@@ -32,7 +32,9 @@ algorithms:
     env_id: TZSG3D-Goal-v0        # observation || goal (docs/reading.md §8)
     # INTERPRETATION: the paper's method (Algorithm 2) is the minimax head on LSTM-DQN-HER;
     # the control experiment's four algorithms are the plain ones. `--set minimax=true`
-    # puts the head on any of them.
+    # puts the head on any of them. Measured, not adopted or dropped (it is the method, not
+    # a reading): under the default reading the head costs every learner it was put on
+    # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9).
     minimax: true
     hyperparams:
       learning_rate: 0.001
