@@ -174,10 +174,10 @@ def build_goal_probe_report(runs_root: Path | str, groups: list[str], command: s
     Student-t 95 % intervals), then one row per run."""
     started = time.perf_counter()
     probes = probe_groups(
-        runs_root, groups, lambda run: run.load_config().env_id == GOAL_ENV, f"on {GOAL_ENV}",
-        lambda run: probe_run(run, rounds, seed, opponent),
+        runs_root, groups, lambda run: probe_run(run, rounds, seed, opponent),
         lambda p: f"goal spread {p.goal_spread:.2f}, agreement {p.greedy_agreement:.2f}",
-        progress)
+        keep=lambda run: run.load_config().env_id == GOAL_ENV, what=f"on {GOAL_ENV}",
+        progress=progress)
     reached = {run.root: replayed_goals_reached(run)
                for found in probes.values() for run, _, _ in found}
     decisions = ", ".join(str(t) for t in PROBE_DECISIONS)

@@ -28,14 +28,14 @@ def last_checkpoint(run: RunPaths) -> tuple[int, Any]:
     return timesteps, load_model(run, path, device="cpu")
 
 
-def probe_groups(runs_root: Path | str, groups: Sequence[str], keep: Callable[[RunPaths], bool],
-                 what: str, probe: Callable[[RunPaths], tuple[int, Probe]],
-                 describe: Callable[[Probe], str],
-                 progress: bool = True) -> dict[GroupKey, list[ProbedRun]]:
-    """Every finished run of ``groups`` that ``keep`` accepts, probed, grouped by run group
-    and algorithm in directory order. ``what`` names the runs kept, for the error when
-    there is none; ``describe`` a probe, for the progress line."""
-    runs = [run for run in finished_runs(runs_root, groups) if keep(run)]
+def probe_groups(runs_root: Path | str, groups: Sequence[str],
+                 probe: Callable[[RunPaths], tuple[int, Probe]],
+                 describe: Callable[[Probe], str], keep: Callable[[RunPaths], bool] | None = None,
+                 what: str = "", progress: bool = True) -> dict[GroupKey, list[ProbedRun]]:
+    """Every finished run of ``groups`` (those ``keep`` accepts, when given), probed, grouped
+    by run group and algorithm in directory order. ``what`` names the runs kept, for the
+    error when there is none; ``describe`` a probe, for the progress line."""
+    runs = [run for run in finished_runs(runs_root, groups) if keep is None or keep(run)]
     if not runs:
         kept = f" {what}" if what else ""
         raise FileNotFoundError(f"no finished run{kept} in {', '.join(groups)} under {runs_root}")
