@@ -102,7 +102,9 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel
-	$(VENV)/bin/bench probe head --runs runs --markdown reports/ablations_head_probe.md \
+	for opponent in expert straight; do \
+	$(VENV)/bin/bench probe head --runs runs --opponent $$opponent \
+		--markdown reports/ablations_head_probe_$$opponent.md \
 		--groups ablations.combined_postures_easy_first_n8_energy \
 		ablations.combined_postures_easy_first_n8_energy_minimax \
 		ablations.combined_postures_easy_first_n8_energy_mse \
@@ -112,7 +114,7 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_seq20_energy_buffer_goals \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
-		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel
+		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel || exit 1; done
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference

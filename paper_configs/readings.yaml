@@ -102,5 +102,10 @@ default:
     # half-and-half (`_paper_goals`) moves win % all by -4 [-17, +8] and buffer goals alone
     # with the head (`_buffer_goals`) by +1 [-6, +7]; neither interval lies above 0, so by
     # the rules fixed with the rounds the relabelling stays as it is.
+    # Round 19, the paper's squared TD loss (`_seq20_energy_mse`, `loss: mse`, 5 seeds
+    # each): win % all -32 [-47, -17] LSTM-DQN, -12 [-29, +4] LSTM-DQN-HER (no hits scored,
+    # rounds drawn); LSTM-DQN-HER's interval does not lie above 0, so by the rule fixed with
+    # the round the recurrent rows keep SB3's Huber loss (the `loss` key unset); Double DQN
+    # with it (`_energy_mse`) -15 [-27, -4], so it keeps Huber too.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}
