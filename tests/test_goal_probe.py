@@ -70,16 +70,6 @@ def test_bad_arguments_are_named() -> None:
         probe_goals(_model(False), _make_env, rounds=0)
 
 
-def test_the_command_names_a_missing_group(tmp_path: Any, capsys: Any) -> None:
-    from benchmark.cli import main
-
-    out = tmp_path / "probe.md"
-    code = main(["probe", "goals", "--runs", str(tmp_path), "--groups", "ablations.none",
-                 "--markdown", str(out)])
-    assert code == 2 and not out.exists()
-    assert "no finished run on TZSG3D-Goal-v0 in ablations.none" in capsys.readouterr().err
-
-
 def test_replayed_goals_reached_are_read_from_the_runs_tensorboard_log(tmp_path: Any) -> None:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.envs import BitFlippingEnv

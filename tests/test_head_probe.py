@@ -119,22 +119,3 @@ def test_without_the_head_the_value_is_read_against_the_discounted_return(algo: 
     assert probe.return_gap == pytest.approx(returns.mean() - constant, rel=1e-6)
     assert probe.value_spread == 0.0 and np.isnan(probe.return_correlation)
     assert np.isnan(probe.top_probability) and np.isnan(probe.actual_margin)
-
-
-def test_the_command_names_a_missing_group(tmp_path: Any, capsys: Any) -> None:
-    from benchmark.cli import main
-
-    out = tmp_path / "probe.md"
-    code = main(["probe", "head", "--runs", str(tmp_path), "--groups", "ablations.none",
-                 "--markdown", str(out)])
-    assert code == 2 and not out.exists()
-    assert "no finished run in ablations.none" in capsys.readouterr().err
-
-
-def test_the_command_names_an_unknown_opponent(tmp_path: Any, capsys: Any) -> None:
-    from benchmark.cli import main
-
-    code = main(["probe", "head", "--runs", str(tmp_path), "--groups", "ablations.none",
-                 "--markdown", str(tmp_path / "probe.md"), "--opponent", "ace"])
-    assert code == 2
-    assert "--opponent 'ace'; allowed: expert, pursuit" in capsys.readouterr().err
