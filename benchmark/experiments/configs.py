@@ -39,7 +39,7 @@ ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 # Keys of a run config that `--set` may change besides the algorithm's hyperparameters.
 RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
-    "posture_curriculum", "keep_checkpoints", "n_envs",
+    "posture_curriculum", "keep_checkpoints", "n_envs", "learning_rate_final",
     "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
 )
 
@@ -342,6 +342,10 @@ class RunConfig(StrictModel):
     start under the run's scenario with these overrides (``red.position_xyz_m``,
     ``randomize.enabled``, ...; an empty mapping: the scenario itself); None: the scenario
     throughout. Evaluation always plays the scenario itself."""
+    learning_rate_final: float | None = None
+    """The learning rate at the run's last decision: it falls linearly from the
+    hyperparameters' ``learning_rate`` at the first (SB3's ``LinearSchedule`` on the run's
+    progress); None: ``learning_rate`` throughout."""
 
     @field_validator("posture_curriculum")
     @classmethod
@@ -366,7 +370,7 @@ class RunConfig(StrictModel):
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
         for key in ("game", "variant", "reading", "opponent_curriculum", "posture_curriculum",
-                    "keep_checkpoints", "n_envs"):
+                    "keep_checkpoints", "n_envs", "learning_rate_final"):
             if data[key] is None:
                 del data[key]
         return data
@@ -377,8 +381,15 @@ class RunConfig(StrictModel):
         return self.n_envs or 1
 
     def build_arguments(self) -> dict[str, Any]:
-        """The keyword arguments of ``algos.build`` (``fc_before`` lists as tuples)."""
-        return _as_build_arguments(self.hyperparams)
+        """The keyword arguments of ``algos.build`` (``fc_before`` lists as tuples; the
+        learning rate a schedule when ``learning_rate_final`` is set)."""
+        arguments = _as_build_arguments(self.hyperparams)
+        if self.learning_rate_final is not None:
+            from stable_baselines3.common.utils import LinearSchedule  # training imports SB3
+
+            arguments["learning_rate"] = LinearSchedule(
+                float(arguments["learning_rate"]), float(self.learning_rate_final), 1.0)
+        return arguments
 
 
 class ConvergenceClaims(StrictModel):
@@ -656,6 +667,14 @@ def _check_run(config: Mapping[str, Any]) -> None:
             if config[key] % n_envs:
                 raise ConfigError(f"{key}: {config[key]} is not a multiple of n_envs {n_envs} "
                                   "(each step of the vector env is n_envs decisions)")
+    final = config.get("learning_rate_final")
+    if final is not None:
+        start = config["hyperparams"].get("learning_rate")
+        if isinstance(final, bool) or not isinstance(final, int | float) or final < 0:
+            raise ConfigError(f"learning_rate_final: expected a number >= 0, got {final!r}")
+        if isinstance(start, bool) or not isinstance(start, int | float):
+            raise ConfigError(f"learning_rate_final: needs a constant learning_rate to fall "
+                              f"from, got learning_rate {start!r}")
     try:
         _known(config["opponent"], EXPERT_NAMES, "opponent")
         Evaluation.model_validate(config["evaluation"])

@@ -715,3 +715,53 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
       loss: mse
+
+  # ---- round 20, fixed after round 19 and before it ran. The greedy policy of every
+  # default-reading run flips from checkpoint to checkpoint: against `straight` from fig9c
+  # (a deterministic round but for the sensor's frame times) a checkpoint wins 100 of 100
+  # rounds and the next, 10,000 decisions later, crashes in 100 of 100 or draws them all.
+  # Over the last 20 % of the checkpoints (each checkpoint's evaluation, the run's `eval/`
+  # files), the standard deviation of one run's win % against `straight` is 39 points for
+  # DQN and LSTM-DQN and 17 for Double DQN, and against the expert 17-20 points for all
+  # three; 40 % of DQN's and LSTM-DQN's consecutive
+  # checkpoints differ by 50 points or more against `straight`. The learning rate is
+  # constant (Table 3's, 1e-3 to 3e-3), and the values of the actions differ by a tenth of
+  # a point (round 18's probe), so each step's noise can change the greedy action. (n):
+  # the default reading's rows with the learning rate falling linearly to 0 at the last
+  # decision (`learning_rate_final: 0`), 5 seeds each of LSTM-DQN-HER, LSTM-DQN, Double DQN
+  # and DQN (Dueling DQN, 5 seeds, when time allows), compared with the default rows of the
+  # same algorithm (5 seeds each) on win % all, Welch intervals. Rule, written with the
+  # round: `learning_rate_final: 0` joins the default reading for every algorithm if the
+  # interval of the difference lies above 0 for at least two of the algorithms run and
+  # below 0 for none; otherwise the learning rate stays constant. The mechanism is read on
+  # the same runs: the within-run standard deviation of win % against `straight` and
+  # against the expert over the last 20 % of checkpoints should fall; if the win rate rises
+  # without it falling, the account above is not why.
+  combined_postures_easy_first_n8_seq20_energy_lr_decay:
+    description: combined_postures_easy_first_n8_seq20_energy with the learning rate falling linearly to 0 at the last decision (LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      learning_rate_final: 0.0
+  combined_postures_easy_first_n8_energy_lr_decay:
+    description: combined_postures_easy_first_n8_energy with the learning rate falling linearly to 0 at the last decision (DQN, Double DQN, Dueling DQN)
+    algorithms: [dqn, ddqn, dueling_dqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+      learning_rate_final: 0.0
