@@ -185,3 +185,34 @@ def test_n_step_run_trains_and_loads_as_an_n_step_model(algo: str, tmp_path: Pat
     assert model.n_steps == 3
     if algo == "dqn":  # SB3's n-step buffer; the recurrent buffer reads n_steps at training
         assert model.replay_buffer_kwargs["n_steps"] == 3
+
+
+@pytest.mark.parametrize("algo", ["dqn", "lstm_dqn"])
+def test_learning_rate_falls_to_its_final_value(algo: str, tmp_path: Path,
+                                                dqn_run: RunPaths) -> None:
+    """``learning_rate_final``: the optimiser's rate falls linearly from ``learning_rate``
+    at the first decision to the final value at the last, in the run's checkpoints; left
+    unset, the stored config has no such key and the rate stays constant."""
+    from benchmark.experiments.configs import ConfigError
+    from benchmark.experiments.runs import load_model
+
+    config = _config(algo, ["learning_rate_final=0.0"])
+    assert config.as_json()["learning_rate_final"] == 0.0
+    assert "learning_rate_final" not in _config(algo).as_json()
+    start = float(config.hyperparams["learning_rate"])
+    paths = RunPaths(tmp_path / "run")
+    train_run(config, paths)
+    model = load_model(paths, paths.checkpoint(1200))
+    assert [model.lr_schedule(p) for p in (1.0, 0.5, 0.0)] == pytest.approx(
+        [start, start / 2, 0.0])
+    # the last gradient step falls within the last train_freq decisions of the run
+    last_rate = model.policy.optimizer.param_groups[0]["lr"]
+    train_freq = model.train_freq.frequency
+    assert 0.0 <= last_rate <= start * train_freq / 1200 + 1e-12
+    constant = load_model(dqn_run, dqn_run.checkpoint(1200))
+    assert constant.policy.optimizer.param_groups[0]["lr"] == pytest.approx(
+        float(_config().hyperparams["learning_rate"]))
+    for bad, message in (("learning_rate_final=-0.1", "expected a number >= 0, got -0.1"),
+                         ("learning_rate_final=fast", "expected a number >= 0, got 'fast'")):
+        with pytest.raises(ConfigError, match=message):
+            _config(algo, [bad])
