@@ -765,3 +765,48 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
       learning_rate_final: 0.0
+
+  # ---- round 21, fixed while round 20 trained, before any of its results. The shaped
+  # terms are levels and nearly always positive (r_a in [0, 1], r_v >= 0.1): in 10 greedy
+  # rounds of the default reading's Double DQN (seeds 0-2, last checkpoint, against the
+  # expert and `straight` from fig9c), the reward of a decision without a hit averages
+  # 0.45-0.51. At gamma 0.99 that is an annuity worth about 0.5 / (1 - 0.99) = 48 from any
+  # state of a long round, the value round 19's probe found everywhere (45-52), while the
+  # hits that decide a round (+-100 each) move it by a few points. (o): the default
+  # reading's rows with the angle, distance and speed terms at a tenth of their weight
+  # (`scenario.reward.shaping_scale: 0.1`; r0 and r_blood unchanged), 3 seeds each of
+  # LSTM-DQN-HER, LSTM-DQN and Double DQN (seeds 3-4 when time allows), compared with the
+  # default rows (5 seeds each) on win % all, Welch intervals. Rule, written with the
+  # round: the tenth joins the default reading if the interval of the difference lies
+  # above 0 for at least two of the three and below 0 for none; otherwise the shaping
+  # keeps its weight. Mechanism, read by `bench probe head` against the expert: the
+  # correlation of the value with the discounted return should rise; if the win rate rises
+  # without it, the account above is not why.
+  combined_postures_easy_first_n8_seq20_energy_shaping_tenth:
+    description: combined_postures_easy_first_n8_seq20_energy with the angle, distance and speed terms at a tenth of their weight (LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      scenario.reward.shaping_scale: 0.1
+  combined_postures_easy_first_n8_energy_shaping_tenth:
+    description: combined_postures_easy_first_n8_energy with the angle, distance and speed terms at a tenth of their weight (Double DQN)
+    algorithms: [ddqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+      scenario.reward.shaping_scale: 0.1
