@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from benchmark.cli import main
@@ -117,3 +118,24 @@ def test_a_shorter_variant_is_compared_with_its_reference_cut_to_its_budget(
                if line.startswith("| combined_postures_easy_first_n8_seq20"))
     assert "combined_postures_easy_first_n8 (both at 5,000)" in row and "| +0 [" in row
     assert "moves" not in row
+
+
+def test_the_checkpoint_spread_of_the_win_rate_shows_a_policy_that_flips(
+        tmp_path: Path) -> None:
+    """A run whose last checkpoints win 0 and then 100 of 100 rounds against the expert (and
+    draw every round against `straight`) has a spread of 70.7 points against the expert and
+    0 against `straight`: 35 averaged; one that wins the same every time has none."""
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    for seed in range(3):
+        _run(runs, "paper", seed, [50] * 8 + [0, 100])  # final window: the last 2 of 10
+        _run(runs, "combined", seed, [50] * 10)
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    text = (out / "ablations.md").read_text()
+    header = next(line for line in text.splitlines() if line.startswith("| variant"))
+    column = [cell.strip() for cell in header.split("|")].index("win % sd over checkpoints")
+    cells = {line.split("|")[1].strip(): line.split("|")[column].strip()
+             for line in text.splitlines() if line.startswith(("| paper", "| combined"))}
+    assert cells == {"paper": "35", "combined": "0"}
+    per_run = pd.read_csv(out / "tables" / "ablations_per_run.csv")
+    flips = per_run[(per_run.variant == "paper") & (per_run.opponent == "expert")]
+    assert flips["win_sd"].to_numpy() == pytest.approx([0.5**0.5] * 3)

@@ -3,7 +3,9 @@ variants, side by side, and each one's change against the reading it modifies.
 
 A run's score against one opponent is the mean over its last ``FINAL_WINDOW`` of
 checkpoints (as the win-rate tables), of: wins, losses, red's kills and crashes (fractions
-of rounds) and the hits each side scored per round. Per variant the runs' scores are
+of rounds) and the hits each side scored per round; and the standard deviation of the win
+fraction over those checkpoints (``win_sd``), how much the greedy policy changes from one
+checkpoint to the next. Per variant the runs' scores are
 averaged over seeds with a Student-t 95 % interval (with 3 seeds a percentile bootstrap
 can only return one of ten resampled means, and covers far less than 95 %). The "all"
 columns first average a run over every evaluation opponent.
@@ -34,7 +36,8 @@ from benchmark.reporting.stats import CONFIDENCE, FINAL_WINDOW, final_window
 from benchmark.reporting.tables import to_markdown
 from envs.files import write_atomic
 
-METRICS: tuple[str, ...] = ("win", "loss", "kill", "crash", "hits_scored", "hits_taken")
+METRICS: tuple[str, ...] = ("win", "loss", "kill", "crash", "hits_scored", "hits_taken",
+                            "win_sd")
 HEADLINE_OPPONENTS: tuple[str, ...] = ("expert", "expert_1", "straight", "random")
 
 
@@ -54,15 +57,17 @@ def run_scores(results: Results, experiment: str,
         group = group.sort_values("timesteps")
         tail = group.tail(final_window(len(group)))
         rounds = tail["rounds"].to_numpy(dtype=float)
+        wins = tail["wins"].to_numpy(dtype=float) / rounds
         rows.append({
             "variant": label.removeprefix(prefix), "algo": algo, "seed": int(seed),
             "opponent": opponent,
-            "win": float(np.mean(tail["wins"] / rounds)),
+            "win": float(np.mean(wins)),
             "loss": float(np.mean(tail["losses"] / rounds)),
             "kill": float(np.mean(tail["kills_red"] / rounds)),
             "crash": float(np.mean(tail["crashes_red"] / rounds)),
             "hits_scored": float(np.mean(tail["hits_red"] / rounds)),
             "hits_taken": float(np.mean(tail["hits_blue"] / rounds)),
+            "win_sd": float(np.std(wins, ddof=1)) if wins.size > 1 else 0.0,
             "timesteps": int(tail["timesteps"].max()),
         })
     return pd.DataFrame(rows, columns=["variant", "algo", "seed", "opponent", *METRICS,
@@ -166,6 +171,8 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
             row[label] = rate_interval(*t_interval(_per_seed(runs, None, metric).to_list()))
+        row["win % sd over checkpoints"] = percent_interval(*t_interval(
+            _per_seed(runs, None, "win_sd").to_list()))
         reference = chosen_reference(variant, names, present,
                                      (compared_with or {}).get(variant))
         seeds = min(runs["seed"].nunique(),
@@ -228,7 +235,9 @@ def build_ablation_report(results: Results, out: Path | str,
         "Δ is the change of \"win % all\" against the variant in column \"vs\" (Welch 95 % "
         "interval; \"moves\": it excludes 0). Kills: rounds red won by a third hit (the "
         "rest of its wins are the opponent's crashes); crashes: red went below the hard "
-        "deck.", "",
+        "deck. \"win % sd over checkpoints\": the standard deviation of a run's win % "
+        "against one opponent over its scored checkpoints, averaged over the opponents "
+        "(0: the greedy policy plays the same from one checkpoint to the next).", "",
         "[per-run scores (CSV)](tables/ablations_per_run.csv)", ""]
     compared_with = {name: v.compared_with for name, v in config.variants.items()
                      if v.compared_with}
