@@ -20,8 +20,14 @@ Switches: ``double_q`` (target action from the online network) and ``minimax`` (
 Algorithm 2): Q over joint actions ``u * n_opp + v``, the opponent's action read from
 ``info["opponent_action"]``, the target bootstrapping from the value of the next state's
 matrix game (``algos.minimax.solve_matrix_games`` over the whole unrolled batch at once), and
-acting with the maximin mixed strategy. Everything else (exploration schedule, target
-updates with ``tau`` / ``target_update_interval``, callbacks, logging, save/load) is SB3's DQN.
+acting with the maximin mixed strategy. ``opponent_model`` (with ``minimax``; not the paper's
+method) keeps the joint-action values but learns ``p(v | o_<=t)`` from the stored opponent
+actions (a cross-entropy term added to the TD loss) and replaces the maximin by the best
+response to that model, in acting and in the target:
+``V(o) = max_u sum_v p(v | o) Q_target(o, u, v)`` (the model and values of the target network;
+with ``double_q`` the online network's model and values pick ``u``). Everything else
+(exploration schedule, target updates with ``tau`` / ``target_update_interval``, callbacks,
+logging, save/load) is SB3's DQN.
 """
 
 from __future__ import annotations
@@ -66,6 +72,8 @@ class LSTMDQN(DQN):
     :param fc_after: sizes of the FC layers between the LSTM and the Q head.
     :param minimax: Q over joint actions, matrix-game target, maximin acting.
     :param n_opponent_actions: ``|V|`` for minimax; None means ``|U|``.
+    :param opponent_model: with ``minimax``, act and bootstrap as the best response to a learned
+        model of the opponent's action instead of the maximin.
     :param double_q: target action chosen by the online network (for minimax: the online
         network's maximin strategy, valued on the target network's game).
     :param loss: "huber" (SB3's DQN) or "mse" (the paper's Eq. 22).
@@ -109,6 +117,7 @@ class LSTMDQN(DQN):
         fc_after: Sequence[int] = (256,),
         minimax: bool = False,
         n_opponent_actions: int | None = None,
+        opponent_model: bool = False,
         double_q: bool = False,
         loss: str = "huber",
         n_steps: int = 1,
@@ -134,6 +143,8 @@ class LSTMDQN(DQN):
                 raise ValueError(f"{name}={value!r}; allowed values: integers >= {minimum}")
         if n_opponent_actions is not None and not minimax:
             raise ValueError("n_opponent_actions is only used with minimax=True")
+        if opponent_model and not minimax:
+            raise ValueError("opponent_model is only used with minimax=True")
         if n_opponent_actions is not None and (
             not isinstance(n_opponent_actions, int) or n_opponent_actions < 1
         ):
@@ -149,6 +160,7 @@ class LSTMDQN(DQN):
         self.fc_after = tuple(fc_after)
         self.minimax = minimax
         self.n_opponent_actions = n_opponent_actions
+        self.opponent_model = bool(opponent_model)
         self.double_q = double_q
         self.loss = loss
         # Acting state per env: (h, c) before the next step, and which envs start an episode.
@@ -209,6 +221,7 @@ class LSTMDQN(DQN):
             "fc_after": self.fc_after,
             **self.policy_kwargs,
             "n_opponent_actions": self.n_opponent_actions if self.minimax else None,
+            "opponent_model": self.opponent_model,
         }
         with warnings.catch_warnings():
             # SB3 warns that a custom buffer ignores n_steps: this one reads it (the targets).
@@ -399,6 +412,13 @@ class LSTMDQN(DQN):
 
     def _next_values(self, q_next: th.Tensor, q_online_next: th.Tensor | None) -> th.Tensor:
         batch, length, _ = q_next.shape
+        if self.opponent_model:
+            expected = self.policy.expected_q(q_next)  # (B, L, |U|)
+            if self.double_q:
+                assert q_online_next is not None
+                best = self.policy.expected_q(q_online_next).argmax(dim=-1, keepdim=True)
+                return expected.gather(-1, best).squeeze(-1)
+            return expected.max(dim=-1).values
         if self.minimax:
             games = self.policy.joint_q(q_next).reshape(batch * length, *self._game_shape())
             if self.double_q:
@@ -437,6 +457,12 @@ class LSTMDQN(DQN):
         q_taken = q_online.gather(-1, taken.unsqueeze(-1)).squeeze(-1)
         targets = self.sequence_targets(samples, target_state, q_online_next)
         per_step = td_loss(q_taken, targets, self.loss, reduction="none")
+        if self.opponent_model:  # the model's cross-entropy on the opponent's actual action
+            assert samples.opponent_actions is not None
+            logits = self.policy.opponent_logits(q_online)
+            per_step = per_step + F.cross_entropy(
+                logits.reshape(-1, logits.shape[-1]), samples.opponent_actions.reshape(-1),
+                reduction="none").view_as(per_step)
         return (per_step * samples.mask).sum() / samples.mask.sum().clamp_min(1.0)
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:

@@ -3,7 +3,10 @@
 The network maps a sequence of observations to a sequence of Q-values while carrying an
 LSTM state. With ``n_opponent_actions`` set, the head has ``|U| * |V|`` outputs laid out as
 ``u * n_opp + v`` (Q over joint actions, the minimax switch) and acting plays the maximin
-mixed strategy of the matrix game ``Q(s, ., .)``.
+mixed strategy of the matrix game ``Q(s, ., .)``. With ``opponent_model`` as well, ``|V|``
+more outputs are the logits of a model of the opponent's next action, ``p(v | s)``, and
+acting plays the best response to it, ``argmax_u sum_v p(v | s) Q(s, u, v)`` (not the paper's
+method: it keeps the joint-action values and replaces the maximin).
 
 Default sizes read the paper's "two fully connected layers of 256 nodes with an LSTM layer
 between them" as ``fc_before=(256,)``, ``lstm_hidden_size=256``, ``fc_after=(256,)``; the
@@ -124,6 +127,8 @@ class RecurrentQPolicy(BasePolicy):
 
     :param n_opponent_actions: None for Q over own actions; an int for Q over joint actions
         (minimax), acting with the maximin mixed strategy.
+    :param opponent_model: with ``n_opponent_actions``, add the opponent-model logits and act
+        as the best response to the model instead of the maximin.
     :param input_keys: for Dict observation spaces, the keys concatenated as network input.
     """
 
@@ -140,6 +145,7 @@ class RecurrentQPolicy(BasePolicy):
         fc_after: Sequence[int] = (256,),
         activation_fn: type[nn.Module] = nn.ReLU,
         n_opponent_actions: int | None = None,
+        opponent_model: bool = False,
         input_keys: Sequence[str] = GOAL_INPUT_KEYS,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
@@ -158,10 +164,14 @@ class RecurrentQPolicy(BasePolicy):
         self.lstm_hidden_size = int(lstm_hidden_size)
         self.fc_after = tuple(int(s) for s in fc_after)
         self.activation_fn = activation_fn
+        if opponent_model and n_opponent_actions is None:
+            raise ValueError("opponent_model needs n_opponent_actions (the minimax head)")
         self.n_opponent_actions = n_opponent_actions
+        self.opponent_model = bool(opponent_model)
         self.input_keys = tuple(input_keys)
         self.n_actions = int(action_space.n)
-        self.n_outputs = self.n_actions * (n_opponent_actions or 1)
+        self.n_joint = self.n_actions * (n_opponent_actions or 1)
+        self.n_outputs = self.n_joint + (n_opponent_actions or 0) * self.opponent_model
         self.input_dim = self._input_dim()
         self.q_net = self._make_network()
         self.q_net_target = self._make_network()
@@ -207,14 +217,29 @@ class RecurrentQPolicy(BasePolicy):
         return obs.float().flatten(start_dim=n_leading)
 
     def joint_q(self, q: th.Tensor) -> th.Tensor:
-        """View flat joint-action Q-values ``(..., m * n)`` as matrices ``(..., m, n)``."""
+        """View the joint-action Q-values among the outputs ``(..., m * n [+ n])`` as
+        matrices ``(..., m, n)``."""
         assert self.n_opponent_actions is not None
-        return as_matrix(q, self.n_actions, self.n_opponent_actions)
+        return as_matrix(q[..., : self.n_joint], self.n_actions, self.n_opponent_actions)
+
+    def opponent_logits(self, q: th.Tensor) -> th.Tensor:
+        """The opponent model's logits ``(..., n)`` among the outputs (``opponent_model``)."""
+        assert self.opponent_model
+        return q[..., self.n_joint :]
+
+    def expected_q(self, q: th.Tensor) -> th.Tensor:
+        """``sum_v p(v | s) Q(s, u, v)`` ``(..., m)``: each own action's value against the
+        opponent model (``opponent_model``)."""
+        probabilities = th.softmax(self.opponent_logits(q), dim=-1)
+        return (self.joint_q(q) * probabilities.unsqueeze(-2)).sum(dim=-1)
 
     def select_actions(self, q: th.Tensor, deterministic: bool) -> th.Tensor:
-        """Greedy action, or for minimax the maximin strategy (its mode when deterministic)."""
+        """Greedy action; for minimax the maximin strategy (its mode when deterministic), or
+        with the opponent model the best response to it."""
         if not self.minimax:
             return q.argmax(dim=-1)
+        if self.opponent_model:
+            return self.expected_q(q).argmax(dim=-1)
         return maximin_action(self.joint_q(q), deterministic=deterministic)
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = True) -> th.Tensor:
@@ -260,6 +285,7 @@ class RecurrentQPolicy(BasePolicy):
             fc_after=self.fc_after,
             activation_fn=self.activation_fn,
             n_opponent_actions=self.n_opponent_actions,
+            opponent_model=self.opponent_model,
             input_keys=self.input_keys,
             lr_schedule=self._dummy_schedule,
             optimizer_class=self.optimizer_class,

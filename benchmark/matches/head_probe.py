@@ -172,6 +172,9 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     head = has_minimax_head(policy)
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
+    if getattr(policy, "opponent_model", False):
+        raise ValueError("this head acts as the best response to its opponent model, not the "
+                         "maximin: the probe's columns do not describe it")
     env = make_env(rounds)
     try:
         played = play_rounds(model, env, rounds, seed)

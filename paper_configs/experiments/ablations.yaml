@@ -810,3 +810,51 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
       scenario.reward.shaping_scale: 0.1
+
+  # ---- round 22, fixed while round 20 trained, before any result of rounds 20-21. Round 18
+  # found that the minimax head costs every learner it is put on, and its probe that the
+  # maximin hedges against replies the opponent never makes. Is the cost the maximin (in
+  # acting and in the target) or the joint-action values themselves (|U| x |V| = 49
+  # outputs, each fitted from a seventh of the data)? (p): the default reading's
+  # LSTM-DQN-HER, (q): round 18's LSTM-DQN with the head, each keeping the joint-action
+  # values but acting and bootstrapping as the best response to a learned model of the
+  # opponent's action (`opponent_model: true`, a cross-entropy head on the same network;
+  # outside the paper's method). 5 seeds each, compared on win % all and against the
+  # expert with the same algorithm's maximin row (the default LSTM-DQN-HER; round 18's (j))
+  # and its row without the head (`_no_minimax`; the default LSTM-DQN). Reading, written
+  # with the round: if both beat their maximin rows (interval of the difference above 0)
+  # and neither falls below its row without the head, the head's cost is the maximin; if
+  # both stay with their maximin rows (intervals spanning 0), it is the joint-action
+  # values; otherwise undecided. No rule rests on round 22: the default reading keeps the
+  # paper's head.
+  combined_postures_easy_first_n8_seq20_energy_opponent_model:
+    description: combined_postures_easy_first_n8_seq20_energy with the head acting and bootstrapping as the best response to a learned opponent model instead of the maximin (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      opponent_model: true
+  combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model:
+    description: combined_postures_easy_first_n8_seq20_energy_minimax with the head acting and bootstrapping as the best response to a learned opponent model instead of the maximin (LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+      opponent_model: true

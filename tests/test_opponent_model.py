@@ -1,0 +1,116 @@
+"""The recurrent head's opponent model: joint-action values, acting as the best response to a
+learned ``p(v | o)`` instead of the maximin (``LSTMDQN(minimax=True, opponent_model=True)``).
+
+Against an opponent that plays matching pennies' first column 80 % of the time, the best
+response is the first row (worth 0.8 - 0.2 = 0.6 a round) while the maximin hedges 50/50
+(worth 0): the model must learn the opponent's frequencies and the policy follow them,
+where the plain head stays mixed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+
+from algos.lstm_dqn import LSTMDQN
+from algos.minimax import solve_matrix_games
+from algos.policies.recurrent_q import RecurrentQPolicy
+
+PENNIES = np.array([[1.0, -1.0], [-1.0, 1.0]])
+BIAS = 0.8  # probability of the opponent's first column
+GAMMA = 0.5
+
+
+class BiasedPennies(gym.Env):
+    """Two rounds of matching pennies against an opponent that plays column 0 with
+    probability ``BIAS``; observation ``[t / 2]``, ``info["opponent_action"]`` its column."""
+
+    observation_space = spaces.Box(0.0, 1.0, (1,), np.float32)
+    action_space = spaces.Discrete(2)
+
+    def reset(self, seed: int | None = None, options: dict | None = None) -> Any:
+        super().reset(seed=seed)
+        self._t = 0
+        return np.array([0.0], np.float32), {}
+
+    def step(self, action: int) -> Any:
+        opponent = int(self.np_random.random() >= BIAS)
+        self._t += 1
+        return (np.array([self._t / 2], np.float32), float(PENNIES[int(action), opponent]),
+                self._t >= 2, False, {"opponent_action": opponent})
+
+
+def _policy(opponent_model: bool = True) -> RecurrentQPolicy:
+    return RecurrentQPolicy(BiasedPennies.observation_space, spaces.Discrete(2),
+                            lambda _: 1e-3, fc_before=(8,), lstm_hidden_size=8, fc_after=(8,),
+                            n_opponent_actions=2, opponent_model=opponent_model)
+
+
+def test_outputs_hold_the_game_then_the_model_and_acting_best_responds_to_it() -> None:
+    policy = _policy()
+    assert policy.n_outputs == 2 * 2 + 2 and policy.q_net.head.out_features == 6
+    logits = [math.log(BIAS), math.log(1 - BIAS)]
+    q = th.tensor([[*PENNIES.reshape(-1), *logits]], dtype=th.float32)
+    th.testing.assert_close(policy.joint_q(q)[0], th.as_tensor(PENNIES, dtype=th.float32))
+    # sum_v p(v) Q(u, v) = (0.8 - 0.2, -0.8 + 0.2)
+    th.testing.assert_close(policy.expected_q(q), th.tensor([[0.6, -0.6]]))
+    assert policy.select_actions(q, deterministic=True).tolist() == [0]
+    # the opponent model dominating the other way flips the action; the game alone does not
+    flipped = th.tensor([[*PENNIES.reshape(-1), *logits[::-1]]], dtype=th.float32)
+    assert policy.select_actions(flipped, deterministic=True).tolist() == [1]
+    plain = _policy(opponent_model=False)
+    assert plain.n_outputs == 4
+    with pytest.raises(ValueError, match="opponent_model needs n_opponent_actions"):
+        RecurrentQPolicy(BiasedPennies.observation_space, spaces.Discrete(2), lambda _: 1e-3,
+                         opponent_model=True)
+    with pytest.raises(ValueError, match="opponent_model is only used with minimax=True"):
+        LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True)
+
+
+def test_the_target_bootstraps_on_the_best_response_to_the_model() -> None:
+    """``_next_values`` on a hand-made output: the model's expected values, maximised."""
+    model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), minimax=True, opponent_model=True,
+                    n_opponent_actions=2, lstm_hidden_size=8, fc_before=(8,), fc_after=(8,),
+                    device="cpu")
+    logits = [math.log(BIAS), math.log(1 - BIAS)]
+    game = [[3.0, -1.0], [0.0, 2.0]]  # expected: (3 * 0.8 - 0.2, 0.4) = (2.2, 0.4)
+    q_next = th.tensor([[[*np.ravel(game), *logits], [*np.ravel(game), *logits[::-1]]]],
+                       dtype=th.float32)
+    # second step, model (0.2, 0.8): (0.6 - 0.8, 1.6) = (-0.2, 1.6)
+    th.testing.assert_close(model._next_values(q_next, None), th.tensor([[2.2, 1.6]]))
+    model.double_q = True  # the online outputs pick u, the target's value it
+    online = th.tensor([[[0.0, 0.0, 1.0, 1.0, *logits], [1.0, 1.0, 0.0, 0.0, *logits]]],
+                       dtype=th.float32)
+    th.testing.assert_close(model._next_values(q_next, online), th.tensor([[0.4, -0.2]]))
+
+
+@pytest.mark.slow
+def test_the_model_learns_the_opponent_and_the_policy_its_best_response() -> None:
+    learn: dict[str, Any] = dict(
+        minimax=True, n_opponent_actions=2, learning_starts=200, learning_rate=3e-3,
+        batch_size=32, train_freq=4, sequence_length=2, gamma=GAMMA, exploration_fraction=0.3,
+        lstm_hidden_size=16, fc_before=(16,), fc_after=(16,), seed=0, device="cpu")
+    modelled = LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True, **learn)
+    modelled.learn(3000)
+    plain = LSTMDQN("MlpLstmPolicy", BiasedPennies(), **learn)
+    plain.learn(3000)
+    states = th.tensor([[[0.0], [0.5]]])  # the round's two observations, one sequence
+    with th.no_grad():
+        q, _ = modelled.q_net(states)
+        probabilities = th.softmax(modelled.policy.opponent_logits(q[0]), dim=-1)
+        actions = modelled.policy.select_actions(q[0], deterministic=True)
+        plain_q, _ = plain.q_net(states)
+    np.testing.assert_allclose(probabilities[:, 0].numpy(), [BIAS, BIAS], atol=0.1)
+    assert actions.tolist() == [0, 0]
+    # its last round's values against the model: 0.6 for row 0, -0.6 for row 1
+    np.testing.assert_allclose(modelled.policy.expected_q(q[0])[1].numpy(), [0.6, -0.6],
+                               atol=0.25)
+    # the plain head hedges: its maximin strategy stays near 50/50 in both rounds
+    _, strategies = solve_matrix_games(plain.policy.joint_q(plain_q[0]).double())
+    assert (strategies[:, 0] - 0.5).abs().max().item() < 0.2
