@@ -114,3 +114,13 @@ def test_the_model_learns_the_opponent_and_the_policy_its_best_response() -> Non
     # the plain head hedges: its maximin strategy stays near 50/50 in both rounds
     _, strategies = solve_matrix_games(plain.policy.joint_q(plain_q[0]).double())
     assert (strategies[:, 0] - 0.5).abs().max().item() < 0.2
+
+
+def test_the_head_probe_refuses_a_head_that_acts_on_its_model() -> None:
+    """`bench probe head` reads the maximin's columns; they do not describe this head."""
+    from benchmark.matches.head_probe import probe_head
+
+    model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), minimax=True, opponent_model=True,
+                    lstm_hidden_size=8, fc_before=(8,), fc_after=(8,), device="cpu")
+    with pytest.raises(ValueError, match="best response to its opponent model"):
+        probe_head(model, lambda n: pytest.fail("no env is made"))
