@@ -33,6 +33,11 @@ default:
     # (a level paid every decision makes a long draw worth more than a win).
     # Row `combined_without_blood_change`: -9 [-31, +14].
     scenario.reward.blood_reading: change
+    # Round 21 (`_seq20_energy_shaping_tenth`, `_energy_shaping_tenth`: the angle, distance and
+    # speed terms at a tenth, 3 seeds against these 5): win % all -38 [-46, -30] LSTM-DQN,
+    # -41 [-67, -16] Double DQN, -11 [-16, -6] LSTM-DQN-HER (hits scored fall to 0.01-0.08
+    # per round); every interval lies below 0, so by the rule fixed with the round the
+    # shaping keeps its weight (`scenario.reward.shaping_scale` unset = 1).
     # INTERPRETATION: gamma 0.99 instead of Table 3's 0.9-0.95 (at 0.95 a crash 124 s away
     # costs 0.2 of r0). Row `combined_without_gamma_099`: -1 [-8, +6] (no measured effect;
     # kept with the reading it was measured in).
