@@ -334,9 +334,9 @@ class RunConfig(StrictModel):
     evaluated after training. The same numbers either way."""
     n_envs: int | None = None
     """Training rounds played at once (SB3's ``DummyVecEnv``); None: one. Each step of
-    the vector env is ``n_envs`` decisions, so SB3's ``train_freq`` and
-    ``target_update_interval`` count ``n_envs`` decisions per unit: a hyperparameter of
-    the run, not only of its speed."""
+    the vector env is ``n_envs`` decisions, so SB3's ``train_freq`` counts ``n_envs``
+    decisions per unit, and ``target_update_interval`` (in decisions) is applied at most
+    once per env step: a hyperparameter of the run, not only of its speed."""
     posture_curriculum: list[tuple[int, dict[str, Any]]] | None = None
     """``[[from_timestep, {scenario key: value}], ...]``: training rounds from each step on
     start under the run's scenario with these overrides (``red.position_xyz_m``,

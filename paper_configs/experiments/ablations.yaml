@@ -858,3 +858,54 @@ variants:
       aircraft.energy.enabled: true
       minimax: true
       opponent_model: true
+
+  # ---- round 23, fixed while rounds 20 and 22 finished their seeds 3-4, before any of this
+  # round ran. Table 3's tau = 0.005 is applied by SB3 at every step of the vector env
+  # (`target_update_interval: 1`, i.e. every 8 decisions at 8 envs), not at every gradient
+  # step as the soft update is usually read (Lillicrap et al.). The recurrent rows take a
+  # gradient step every 25 env steps, so their target network moves 1 - 0.995^25 = 12 % of
+  # the way to the online network between two gradient steps: a time constant of 8.5
+  # gradient steps (1,700 decisions; at the paper's one env and train_freq 200, 1.6 steps),
+  # so the bootstrap is close to the online network itself, and the double estimator of the
+  # target close to a single one. The feed-forward rows (a gradient step every 4 env steps)
+  # have 50 gradient steps; Double DQN's hard copy every 1,000 decisions, 31. (r): the
+  # default reading's LSTM-DQN and LSTM-DQN-HER with tau applied once per gradient step
+  # (`target_update_interval: 200`, every 25 env steps: a time constant of 200 gradient
+  # steps, 40,000 decisions); (s), when time allows: DQN and Dueling DQN the same way
+  # (`target_update_interval: 32`, every 4 env steps: 200 gradient steps, 6,400 decisions).
+  # 3 seeds each, compared with the default rows (5 seeds each) on win % all, Welch
+  # intervals. Rule, written with the round: the soft update once per gradient step joins
+  # the default reading for every algorithm with tau < 1 if the interval of the difference
+  # lies above 0 for at least two of the algorithms run and below 0 for none; otherwise
+  # tau stays applied at every env step. Mechanism, read on the same runs: the within-run
+  # standard deviation of win % over the scored checkpoints should fall and the value's
+  # correlation with the discounted return (`bench probe head` against the expert) rise;
+  # if the win rate rises without them, the account above is not why.
+  combined_postures_easy_first_n8_seq20_energy_tau_per_update:
+    description: combined_postures_easy_first_n8_seq20_energy with tau applied once per gradient step (target_update_interval 200 decisions; LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      target_update_interval: 200
+  combined_postures_easy_first_n8_energy_tau_per_update:
+    description: combined_postures_easy_first_n8_energy with tau applied once per gradient step (target_update_interval 32 decisions; DQN, Dueling DQN)
+    algorithms: [dqn, dueling_dqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      aircraft.energy.enabled: true
+      target_update_interval: 32
