@@ -114,11 +114,13 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_energy_mse \
 		ablations.combined_postures_easy_first_n8_energy_lr_decay \
 		ablations.combined_postures_easy_first_n8_energy_shaping_tenth \
+		ablations.combined_postures_easy_first_n8_energy_tau_per_update \
 		ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_minimax \
 		ablations.combined_postures_easy_first_n8_seq20_energy_mse \
 		ablations.combined_postures_easy_first_n8_seq20_energy_lr_decay \
 		ablations.combined_postures_easy_first_n8_seq20_energy_shaping_tenth \
+		ablations.combined_postures_easy_first_n8_seq20_energy_tau_per_update \
 		ablations.combined_postures_easy_first_n8_seq20_energy_buffer_goals \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
