@@ -22,8 +22,10 @@ defaults:
   # Not in the paper: SB3's defaults, one gradient step every 4 decisions.
   train_freq: 4
   gradient_steps: 1
-  # With tau < 1 the target network follows the online one after every decision
-  # (SB3 applies tau every `target_update_interval` steps).
+  # With tau < 1 the target network follows the online one after every step of the env
+  # (SB3 applies tau every `target_update_interval` decisions, at most once per env step:
+  # every 8 decisions at 8 envs). reports/ablations.md round 23 measures tau once per
+  # gradient step.
   target_update_interval: 1
   max_grad_norm: 10.0
 
