@@ -116,11 +116,43 @@ def test_the_model_learns_the_opponent_and_the_policy_its_best_response() -> Non
     assert (strategies[:, 0] - 0.5).abs().max().item() < 0.2
 
 
-def test_the_head_probe_refuses_a_head_that_acts_on_its_model() -> None:
-    """`bench probe head` reads the maximin's columns; they do not describe this head."""
-    from benchmark.matches.head_probe import probe_head
+def test_the_head_probe_reads_the_best_response_to_the_model() -> None:
+    """A model certain of column 0 and a game blind to the opponent but for column 0 pushed
+    down by a constant: the probe's V is row values against column 0 (the model's
+    expectation), p(v*) the share of decisions the opponent flew column 0, and the margin
+    of the reply flown over V that constant wherever it flew column 1."""
+    from benchmark.matches.head_probe import best_response_games, play_rounds, probe_head
 
+    shift = 5.0
     model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), minimax=True, opponent_model=True,
-                    lstm_hidden_size=8, fc_before=(8,), fc_after=(8,), device="cpu")
-    with pytest.raises(ValueError, match="best response to its opponent model"):
-        probe_head(model, lambda n: pytest.fail("no env is made"))
+                    lstm_hidden_size=8, fc_before=(8,), fc_after=(8,), seed=0, device="cpu")
+    head = model.q_net.head
+    n_joint = model.policy.n_joint
+    with th.no_grad():
+        # Q(s, u, v) = Q(s, u, 0) for every v, then column 0 lowered by `shift`
+        rows = th.arange(2) * 2
+        head.weight[:n_joint] = head.weight[rows].repeat_interleave(2, dim=0)
+        head.bias[:n_joint] = head.bias[rows].repeat_interleave(2)
+        head.bias[0:n_joint:2] -= shift
+        head.weight[n_joint:] = 0.0
+        head.bias[n_joint:] = th.tensor([20.0, 0.0])  # p(column 0) = 1 - 2e-9
+
+    def make_env(n: int) -> Any:
+        return gym.vector.SyncVectorEnv([BiasedPennies for _ in range(n)],
+                                        autoreset_mode=gym.vector.AutoresetMode.DISABLED)
+
+    env = make_env(40)
+    flown = np.concatenate([r.opponent_actions for r in play_rounds(model, env, 40, 0)])
+    env.close()
+    probe = probe_head(model, make_env, rounds=40)
+    column_0 = float(np.mean(flown == 0))
+    assert 0.0 < column_0 < 1.0
+    assert probe.decisions == len(flown)
+    assert probe.reply_probability == pytest.approx(column_0, abs=1e-6)
+    assert probe.top_probability == 1.0 and probe.acts_best_response == 1.0
+    # V assumes column 0, the lowest: a reply of column 1 sits `shift` above it
+    assert probe.actual_margin == pytest.approx(shift * (1.0 - column_0), rel=1e-4)
+    assert probe.actual_is_best_reply == pytest.approx(column_0)
+    games = th.tensor([[[1.0, 3.0], [2.0, 0.0]]], dtype=th.float64)
+    values, strategies = best_response_games(games, th.tensor([[0.25, 0.75]], dtype=th.float64))
+    assert values.tolist() == [2.5] and strategies.tolist() == [[1.0, 0.0]]

@@ -23,6 +23,13 @@ opponent actually flew that decision:
 
 A run without the head is probed as a one-column game (``V = max_u Q(s, u)``): its value
 columns are the baseline the head's are read against, its head columns are left empty.
+
+A head with an opponent model (``opponent_model``, not the paper's method) acts and
+bootstraps on the best response to its model ``p(v | o<=t)`` instead of the maximin: for it
+``x`` is that (pure) best response and ``V = max_u sum_v p(v) Q(s, u, v)``, so the same
+columns say how far the model's expectation sits from the reply flown and from the return;
+one more column, ``p(v*)``, the probability the model gave the reply flown, says how well it
+predicts this opponent (empty for the other heads).
 """
 
 from __future__ import annotations
@@ -83,6 +90,7 @@ class HeadProbe:
     return_gap: float
     return_correlation: float
     value_spread: float
+    reply_probability: float
 
 
 def has_minimax_head(policy: Any) -> bool:
@@ -134,24 +142,46 @@ def play_rounds(model: Any, env: Any, rounds: int, seed: int) -> list[PlayedRoun
             for i in range(rounds)]
 
 
+def _recurrent_outputs(policy: RecurrentQPolicy, observations: Any) -> th.Tensor:
+    """The network's outputs ``[T, n_outputs]`` over a round, unrolled from the zero state
+    as it acted from the round's start."""
+    if isinstance(observations, dict):
+        batch: Any = {k: th.as_tensor(v[None], device=policy.device)
+                      for k, v in observations.items()}
+    else:
+        batch = th.as_tensor(observations[None], device=policy.device)
+    with th.no_grad():
+        q, _ = policy.q_net(policy.features(batch, 2))
+    return q[0]
+
+
 def round_games(policy: Any, observations: Any) -> th.Tensor:
     """The joint-action games ``[T, |U|, |V|]`` of a round's observations ``[T, ...]``
     (``[T, |U|, 1]`` without the head); a recurrent network unrolls them from the zero
     state, as it acted from the round's start."""
     if isinstance(policy, RecurrentQPolicy):
-        if isinstance(observations, dict):
-            batch: Any = {k: th.as_tensor(v[None], device=policy.device)
-                          for k, v in observations.items()}
-        else:
-            batch = th.as_tensor(observations[None], device=policy.device)
-        with th.no_grad():
-            q, _ = policy.q_net(policy.features(batch, 2))
-        return (policy.joint_q(q[0]) if policy.minimax else q[0, :, :, None]).cpu()
+        q = _recurrent_outputs(policy, observations)
+        return (policy.joint_q(q) if policy.minimax else q[:, :, None]).cpu()
     obs, _ = policy.obs_to_tensor(observations)
     with th.no_grad():
         if isinstance(policy, MinimaxDQNPolicy):
             return policy.q_matrix(obs).cpu()
         return policy.q_net(obs)[:, :, None].cpu()
+
+
+def opponent_model_probabilities(policy: RecurrentQPolicy, observations: Any) -> th.Tensor:
+    """The opponent model's ``p(v | o<=t)`` ``[T, |V|]`` over a round's observations."""
+    q = _recurrent_outputs(policy, observations)
+    return th.softmax(policy.opponent_logits(q), dim=-1).cpu()
+
+
+def best_response_games(games: th.Tensor, probabilities: th.Tensor
+                        ) -> tuple[th.Tensor, th.Tensor]:
+    """``V = max_u sum_v p(v) Q(s, u, v)`` ``[T]`` and the (pure) best response ``x``
+    ``[T, |U|]`` to the opponent model, as an opponent-model head acts and bootstraps."""
+    expected = th.einsum("tuv,tv->tu", games, probabilities)
+    values, best = expected.max(dim=1)
+    return values, th.nn.functional.one_hot(best, games.shape[1]).to(games.dtype)
 
 
 def discounted_returns(rewards: np.ndarray, gamma: float, bootstrap: float) -> np.ndarray:
@@ -172,9 +202,7 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     head = has_minimax_head(policy)
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
-    if getattr(policy, "opponent_model", False):
-        raise ValueError("this head acts as the best response to its opponent model, not the "
-                         "maximin: the probe's columns do not describe it")
+    modelled = bool(getattr(policy, "opponent_model", False))
     env = make_env(rounds)
     try:
         played = play_rounds(model, env, rounds, seed)
@@ -183,12 +211,19 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     columns: dict[str, list[np.ndarray]] = {}
     for game_round in played:
         games = round_games(policy, game_round.observations).double()
-        values, strategies = solve_matrix_games(games)
+        if modelled:
+            probabilities = opponent_model_probabilities(policy, game_round.observations)
+            values, strategies = best_response_games(games, probabilities.double())
+        else:
+            values, strategies = solve_matrix_games(games)
         bootstrap = 0.0 if game_round.terminated else float(values[-1])
         q, x, v = games[:-1], strategies[:-1], values[:-1]
         steps = th.arange(len(q))
         reply = th.as_tensor(game_round.opponent_actions if head
                              else np.zeros_like(game_round.opponent_actions))
+        if modelled:
+            columns.setdefault("p_reply", []).append(
+                probabilities[:-1][steps, reply].double().numpy())
         against_reply = q[steps, :, reply]  # [T, |U|]: Q(s, u, v*)
         margin = th.einsum("tu,tu->t", x, against_reply) - v
         flat = q.flatten(start_dim=1)
@@ -220,6 +255,7 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
         return_correlation=float(np.corrcoef(value, returns)[0, 1])
         if value.std() > 0 and returns.std() > 0 else math.nan,
         value_spread=float(value.std()),
+        reply_probability=float(joined["p_reply"].mean()) if modelled else math.nan,
     )
 
 
@@ -247,6 +283,7 @@ _COLUMNS: tuple[tuple[str, str, float, float], ...] = (
     ("return_gap", "return − V", -np.inf, np.inf),
     ("return_correlation", "corr(V, return)", -1.0, 1.0),
     ("value_spread", "spread of V", 0.0, np.inf),
+    ("reply_probability", "p(v*)", 0.0, 1.0),
 )
 
 
@@ -278,7 +315,10 @@ def build_head_probe_report(runs_root: Path | str, groups: list[str], command: s
         "corr(V, return), their correlation over decisions; spread of V, its standard "
         "deviation over decisions (the scale). A run without the head is read as a "
         "one-column game, V = max_u Q(s, u): its value columns are the baseline, its head "
-        "columns empty (–). Per-decision means "
+        "columns empty (–). A head with an opponent model (not the paper's method) is read "
+        "at the strategy it flies, the best response to its model, with V that response's "
+        "expected value; p(v*), the probability its model gave v* (empty for the other "
+        "heads). Per-decision means "
         "per run; cells: mean over seeds with a Student-t 95 % interval "
         "(`benchmark/matches/head_probe.py`).", "",
     ]
@@ -302,5 +342,6 @@ def build_head_probe_report(runs_root: Path | str, groups: list[str], command: s
     return "\n".join(lines)
 
 
-__all__ = ["HeadProbe", "PlayedRound", "build_head_probe_report", "discounted_returns",
-           "has_minimax_head", "play_rounds", "probe_head", "probe_run", "round_games"]
+__all__ = ["HeadProbe", "PlayedRound", "best_response_games", "build_head_probe_report",
+           "discounted_returns", "has_minimax_head", "opponent_model_probabilities",
+           "play_rounds", "probe_head", "probe_run", "round_games"]
