@@ -117,6 +117,8 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_energy_tau_per_update \
 		ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_minimax \
+		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model \
+		ablations.combined_postures_easy_first_n8_seq20_energy_opponent_model \
 		ablations.combined_postures_easy_first_n8_seq20_energy_mse \
 		ablations.combined_postures_easy_first_n8_seq20_energy_lr_decay \
 		ablations.combined_postures_easy_first_n8_seq20_energy_shaping_tenth \
