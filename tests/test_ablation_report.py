@@ -139,3 +139,29 @@ def test_the_checkpoint_spread_of_the_win_rate_shows_a_policy_that_flips(
     per_run = pd.read_csv(out / "tables" / "ablations_per_run.csv")
     flips = per_run[(per_run.variant == "paper") & (per_run.opponent == "expert")]
     assert flips["win_sd"].to_numpy() == pytest.approx([0.5**0.5] * 3)
+
+
+def test_the_growth_table_gives_win_percent_by_stage_of_training(tmp_path: Path) -> None:
+    """A default-reading row (named in the experiment's ``growth_of``) whose ten checkpoints
+    win 0, 10, ..., 90 (+ the seed) of 100 against the expert and draw against `straight`:
+    the five stages hold two checkpoints each, the last column the last checkpoint."""
+    runs, out = tmp_path / "runs", tmp_path / "reports"
+    variant = "combined_postures_easy_first_n8_energy"
+    for seed in range(3):
+        _run(runs, variant, seed, [10 * k + seed for k in range(10)])
+    assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
+    text = (out / "ablations.md").read_text()
+    section = text.split(f"## How win % grows with training: {variant}")[1]
+    lines = [line for line in section.splitlines() if line.startswith("|")]
+    header = [cell.strip() for cell in lines[0].split("|")[1:-1]]
+    assert header == ["algorithm", "vs", "seeds", "0–2,000", "2,000–4,000", "4,000–6,000",
+                      "6,000–8,000", "8,000–10,000", "at 10,000"]
+    rows = {row[1]: row for row in ([cell.strip() for cell in line.split("|")[1:-1]]
+                                    for line in lines[2:])}
+    # stage k: checkpoints 2k+1 and 2k+2 win 20k + 5 (+ seed 0, 1, 2: mean +1)
+    assert [cell.split(" [")[0] for cell in rows["expert"][3:]] == ["6", "26", "46", "66",
+                                                                    "86", "91"]
+    assert rows["expert"][2] == "3" and rows["expert"][3].startswith("6 [")
+    assert [cell for cell in rows["straight"][3:]] == ["0"] * 6
+    # "all" averages the expert and `straight`
+    assert rows["all"][8].split(" [")[0] == "46"  # 91 / 2 = 45.5, rounded half to even

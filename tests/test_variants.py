@@ -200,3 +200,16 @@ def test_compared_with_names_variants() -> None:
     data["variants"]["egocentric"]["compared_with"] = ["nonesuch"]
     with pytest.raises(ValueError, match=r"egocentric.compared_with: unknown variants"):
         Experiment.model_validate(data)
+
+
+@pytest.mark.parametrize("field", ["keep_agents", "growth_of"])
+def test_the_variants_a_report_names_must_exist(field: str) -> None:
+    import yaml
+
+    from benchmark.experiments.configs import Experiment
+    from envs.config_files import SHIPPED_CONFIG_DIR
+
+    data = yaml.safe_load((SHIPPED_CONFIG_DIR / "experiments" / "ablations.yaml").read_text())
+    data[field] = ["paper", "nonesuch"]
+    with pytest.raises(ValueError, match=rf"{field}\n.*unknown variants \['nonesuch'\]"):
+        Experiment.model_validate(data)

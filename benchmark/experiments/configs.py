@@ -191,6 +191,9 @@ class Experiment(StrictModel):
     keep_agents: list[str] | None = None
     """The variants whose best checkpoints ``bench report`` keeps under reports/agents/
     (None: every variant's)."""
+    growth_of: list[str] | None = None
+    """The variants whose win % by stage of training the ablation report tabulates (None:
+    none): whether their budget is where the learning stops."""
 
     @field_validator("variants")
     @classmethod
@@ -210,9 +213,9 @@ class Experiment(StrictModel):
                                  f"allowed: {sorted(value)}")
         return value
 
-    @field_validator("keep_agents")
+    @field_validator("keep_agents", "growth_of")
     @classmethod
-    def _kept_are_variants(cls, value: list[str] | None,
+    def _named_are_variants(cls, value: list[str] | None,
                            info: ValidationInfo) -> list[str] | None:
         variants = info.data.get("variants") or {}
         unknown = sorted(set(value or []) - set(variants))

@@ -18,6 +18,11 @@ with a Welch 95 % interval (only with 2 seeds or more on each side); "moves" mar
 interval that excludes zero. A variant that trains longer than its reference is scored
 for the change at the reference's budget (its checkpoints up to that many decisions), so
 that both sides are compared at equal decisions.
+
+For the variants an experiment names in ``growth_of``, a second table gives the win % in
+each of ``GROWTH_STAGES`` equal stages of the run's decisions (a run's mean over the
+checkpoints in the stage, then the mean over seeds) and at the last checkpoint alone:
+whether the score at the end of the budget is still rising.
 """
 
 from __future__ import annotations
@@ -39,6 +44,8 @@ from envs.files import write_atomic
 METRICS: tuple[str, ...] = ("win", "loss", "kill", "crash", "hits_scored", "hits_taken",
                             "win_sd")
 HEADLINE_OPPONENTS: tuple[str, ...] = ("expert", "expert_1", "straight", "random")
+GROWTH_STAGES = 5
+GROWTH_OPPONENTS: tuple[str | None, ...] = ("expert", "straight", None)  # None: all
 
 
 def run_scores(results: Results, experiment: str,
@@ -207,6 +214,37 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
     return pd.DataFrame(rows)
 
 
+def growth_table(results: Results, experiment: str, variant: str,
+                 stages: int = GROWTH_STAGES) -> pd.DataFrame:
+    """One row per algorithm and opponent (``GROWTH_OPPONENTS``; "all" averages every
+    evaluation opponent) of ``variant``'s runs: win % per stage of training and at the
+    last checkpoint, each the mean over seeds with a Student-t 95 % interval."""
+    frame = results.evaluations
+    frame = frame[frame["experiment"] == f"{experiment}.{variant}"]
+    rows = []
+    for algo, runs in frame.groupby("algo", sort=False):
+        budget = int(runs["timesteps"].max())
+        width = budget / stages
+        runs = runs.assign(win=runs["wins"] / runs["rounds"],
+                           stage=np.minimum(np.ceil(runs["timesteps"] / width - 1e-9) - 1,
+                                            stages - 1).clip(lower=0).astype(int))
+        last = runs.groupby("seed")["timesteps"].transform("max") == runs["timesteps"]
+        labels = [f"{int(k * width):,}–{int((k + 1) * width):,}" for k in range(stages)]
+        for opponent in GROWTH_OPPONENTS:
+            mine = runs if opponent is None else runs[runs["opponent"] == opponent]
+            row: dict[str, object] = {"algorithm": display_name(str(algo)),
+                                      "vs": opponent or "all",
+                                      "seeds": mine["seed"].nunique()}
+            per_stage = mine.groupby(["stage", "seed"])["win"].mean().reset_index()
+            for k, label in enumerate(labels):
+                seeds = per_stage[per_stage["stage"] == k]["win"]
+                row[label] = percent_interval(*t_interval(seeds.to_list()))
+            at_last = mine[last.loc[mine.index]].groupby("seed")["win"].mean()
+            row[f"at {budget:,}"] = percent_interval(*t_interval(at_last.to_list()))
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def build_ablation_report(results: Results, out: Path | str,
                           experiment: str = "ablations") -> Path | None:
     """Write ``<out>/ablations.md`` (and its CSV of per-run scores) when the runs of
@@ -252,6 +290,15 @@ def build_ablation_report(results: Results, out: Path | str,
         table = ablation_table(scores, algo, names, compared_with, scores_until)
         lines += [f"## {display_name(algo)}", "", to_markdown(table), ""]
     run = set(scores["variant"])
+    for variant in config.growth_of or []:
+        if variant not in run:
+            continue
+        lines += [f"## How win % grows with training: {variant}", "",
+                  f"Win % in each of {GROWTH_STAGES} equal stages of the runs' decisions "
+                  f"(a run's mean over the "
+                  f"checkpoints in it, then the mean over seeds) and at the last checkpoint "
+                  f"alone; \"all\" averages every evaluation opponent.", "",
+                  to_markdown(growth_table(results, experiment, variant)), ""]
     waiting = [name for name in names if name not in run]
     if waiting:
         lines += [f"Not run yet ({len(waiting)} of {len(names)} variants): "
