@@ -27,7 +27,8 @@ evaluation:
 keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
 # `reports/ablations.md` tabulates the win % of these (the default reading's rows) by stage
 # of training: whether 300,000 decisions is where the learning stops.
-growth_of: [combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy]
+growth_of: [combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy,
+            combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -912,3 +913,44 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
       target_update_interval: 32
+
+  # ---- round 24, fixed after the growth table of the default reading's rows (reports/
+  # ablations.md, "How win % grows with training") and before any of it ran. Against the
+  # expert the win % of LSTM-DQN, DQN and Double DQN rises in every fifth of their 300,000
+  # decisions (LSTM-DQN 2, 9, 28, 35, 42, and 61 [49, 72] at the last checkpoint; DQN 1, 13,
+  # 19, 35, 40; Double DQN 1, 4, 18, 28, 35), while LSTM-DQN-HER's stays at 0-2 and Dueling
+  # DQN's falls after 120,000. (u): the default reading's rows at 600,000 decisions, every
+  # schedule the same in decisions (epsilon's decay over the first 15,000, the curricula's
+  # stages), 3 seeds each of LSTM-DQN, LSTM-DQN-HER, DQN and Double DQN. Measured: win %
+  # against the expert and win % all over the last 20 % of checkpoints (480,000-600,000)
+  # against the default rows' (240,000-300,000), Welch intervals, and the growth table of
+  # both rows. The report's Δ column compares the two at 300,000 (equal decisions), where
+  # the same seeds and schedules should make them the same runs (Δ 0 for the seeds both
+  # have): a check of that. No rule about the reading rests on round 24: it measures whether 300,000
+  # decisions is where the learning stops, the done-when's "largest profile you can run".
+  combined_postures_easy_first_n8_seq20_energy_600k:
+    description: combined_postures_easy_first_n8_seq20_energy trained to 600,000 decisions, every schedule the same in decisions (LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 600000
+      exploration_fraction: 0.025
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+  combined_postures_easy_first_n8_energy_600k:
+    description: combined_postures_easy_first_n8_energy trained to 600,000 decisions, every schedule the same in decisions (DQN, Double DQN)
+    algorithms: [dqn, ddqn]
+    compared_with: [combined_postures_easy_first_n8_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 600000
+      exploration_fraction: 0.025
+      n_envs: 8
+      aircraft.energy.enabled: true
