@@ -38,6 +38,11 @@ default:
     # -41 [-67, -16] Double DQN, -11 [-16, -6] LSTM-DQN-HER (hits scored fall to 0.01-0.08
     # per round); every interval lies below 0, so by the rule fixed with the round the
     # shaping keeps its weight (`scenario.reward.shaping_scale` unset = 1).
+    # Round 20 (`_seq20_energy_lr_decay`, `_energy_lr_decay`: the learning rate falling
+    # linearly to 0 at the last decision, 5 seeds against these 5): win % all +11 [-8, +30]
+    # DQN, -3 [-11, +5] Double DQN, +21 [-2, +43] Dueling DQN, -9 [-35, +17] LSTM-DQN,
+    # +3 [-3, +9] LSTM-DQN-HER; no interval lies above 0, so by the rule fixed with the
+    # round the learning rate stays constant (`learning_rate_final` unset).
     # INTERPRETATION: gamma 0.99 instead of Table 3's 0.9-0.95 (at 0.95 a crash 124 s away
     # costs 0.2 of r0). Row `combined_without_gamma_099`: -1 [-8, +6] (no measured effect;
     # kept with the reading it was measured in).
