@@ -287,6 +287,10 @@ _COLUMNS: tuple[tuple[str, str, float, float], ...] = (
 )
 
 
+# columns bounded below by 0 only where V is the maximin (the worst case over replies)
+_MAXIMIN_BOUNDED = frozenset({"actual_margin", "best_response_gain"})
+
+
 def _number(x: float) -> str:
     return "–" if math.isnan(x) else f"{x:.2f}"
 
@@ -324,7 +328,10 @@ def build_head_probe_report(runs_root: Path | str, groups: list[str], command: s
     ]
 
     def cells(probes: list[HeadProbe]) -> list[str]:
-        return [interval_cell([getattr(p, field) for p in probes], high, low)
+        # against its model's expectation the reply flown can be worth less than V
+        modelled = any(not math.isnan(p.reply_probability) for p in probes)
+        return [interval_cell([getattr(p, field) for p in probes], high,
+                              -np.inf if modelled and field in _MAXIMIN_BOUNDED else low)
                 for field, _, low, high in _COLUMNS]
 
     headers = [header for _, header, _, _ in _COLUMNS]
