@@ -36,7 +36,8 @@ algorithms:
     # the control experiment's four algorithms are the plain ones. `--set minimax=true`
     # puts the head on any of them. Measured, not adopted or dropped (it is the method, not
     # a reading): under the default reading the head costs every learner it was put on
-    # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9).
+    # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9), and round 22 puts
+    # that cost on the joint-action values, not on the maximin.
     minimax: true
     hyperparams:
       learning_rate: 0.001
