@@ -117,5 +117,13 @@ default:
     # rounds drawn); LSTM-DQN-HER's interval does not lie above 0, so by the rule fixed with
     # the round the recurrent rows keep SB3's Huber loss (the `loss` key unset); Double DQN
     # with it (`_energy_mse`) -15 [-27, -4], so it keeps Huber too.
+    # Round 23, tau applied once per gradient step instead of at every env step
+    # (`_seq20_energy_tau_per_update`, `target_update_interval: 200`: a target time
+    # constant of 200 gradient steps instead of 8.5; 3 seeds against these 5): win % all
+    # -20 [-30, -10] LSTM-DQN (4 % against the expert from 42), -9 [-19, +0] LSTM-DQN-HER.
+    # One interval lies below 0, so by the rule fixed with the round tau stays applied at
+    # every env step (`target_update_interval` 1 from hyperparams.yaml's defaults); the
+    # feed-forward part of the round (`_energy_tau_per_update`) could not change that and
+    # did not run.
     lstm_dqn: {sequence_length: 20, train_freq: 25}
     lstm_dqn_her: {sequence_length: 20, train_freq: 25}
