@@ -57,7 +57,8 @@ reproduce: check-lock $(STAMP)
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
-# reading's rows, round 14's, round 12's `_stored`, rounds 16-20's and 22's, see rounds 14-22), then
+# reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's and 24's, see
+# rounds 14-24), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -76,7 +77,9 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy_lr_decay \
 	combined_postures_easy_first_n8_energy_lr_decay \
 	combined_postures_easy_first_n8_seq20_energy_opponent_model \
-	combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model
+	combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model \
+	combined_postures_easy_first_n8_energy_600k \
+	combined_postures_easy_first_n8_seq20_energy_600k
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \

@@ -928,6 +928,9 @@ variants:
   # the same seeds and schedules should make them the same runs (Δ 0 for the seeds both
   # have): a check of that. No rule about the reading rests on round 24: it measures whether 300,000
   # decisions is where the learning stops, the done-when's "largest profile you can run".
+  # Seeds 3-4 added while seeds 0-2 ran and before any result was read (DQN's 600,000
+  # decisions took 6 minutes on 2 cores, not the hours planned for): 5 seeds, as the
+  # default rows.
   combined_postures_easy_first_n8_seq20_energy_600k:
     description: combined_postures_easy_first_n8_seq20_energy trained to 600,000 decisions, every schedule the same in decisions (LSTM-DQN, LSTM-DQN-HER)
     algorithms: [lstm_dqn, lstm_dqn_her]
