@@ -20,6 +20,7 @@ from benchmark.experiments.configs import (
     parse_overrides,
     resolve_run,
 )
+from benchmark.experiments.machine import cpu_model, cpu_vendor
 from benchmark.experiments.runs import EPISODE_COLUMNS, RunPaths, read_json
 from benchmark.experiments.training import train_run
 from envs.info import REWARD_TERMS
@@ -51,6 +52,7 @@ def test_run_directory(dqn_run: RunPaths) -> None:
     assert [step for step, _ in dqn_run.checkpoints()] == [400, 800, 1200]
     done = read_json(dqn_run.train_done)
     assert done["timesteps"] == 1200 and done["episodes"] > 0
+    assert done["cpu_vendor"] == cpu_vendor() and done["cpu"] == cpu_model()
     parts = done["gradient_s"] + done["env_s"] + done["checkpoint_s"] + done["other_s"]
     assert parts == pytest.approx(done["wall_s"]) and done["gradient_s"] > 0
     assert any(dqn_run.tb_dir.glob("events.out.tfevents.*"))

@@ -36,6 +36,7 @@ from benchmark.experiments.configs import (
     load_experiment,
 )
 from benchmark.experiments.game import game_rules, rule_differences
+from benchmark.experiments.machine import cpu_model, cpu_vendor
 from benchmark.experiments.retention import EvaluateAndPrune
 from benchmark.experiments.runs import (
     EPISODE_COLUMNS,
@@ -307,6 +308,9 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
         "episodes": len(log.rows),
         "n_envs": config.envs,
         "device": str(model.device),
+        # recurrent runs of one seed differ between CPU vendors (reports/reference/)
+        "cpu": cpu_model(),
+        "cpu_vendor": cpu_vendor(),
         "torch_threads": th.get_num_threads(),
         "python": platform.python_version(),
         "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
