@@ -101,6 +101,9 @@ ablations: check-lock $(STAMP)
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy_tf6 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_stored \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_24.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_energy_600k \
+		ablations.combined_postures_easy_first_n8_seq20_energy_600k
 	$(VENV)/bin/bench probe goals --runs runs --markdown reports/ablations_goal_probe.md \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_k1 \
