@@ -58,7 +58,7 @@ reproduce: check-lock $(STAMP)
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
 # reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's and 24's, see
-# rounds 14-24), then
+# rounds 14-25), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -104,6 +104,9 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_24.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_energy_600k \
 		ablations.combined_postures_easy_first_n8_seq20_energy_600k
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_25.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_energy_1200k \
+		ablations.combined_postures_easy_first_n8_seq20_energy_1200k
 	$(VENV)/bin/bench probe goals --runs runs --markdown reports/ablations_goal_probe.md \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_k1 \

@@ -25,11 +25,13 @@ evaluation:
 
 # `bench report --only ablations` keeps the best agent of these (reports/agents/).
 keep_agents: [paper, combined, combined_mixture, combined_postures_easy_first, combined_postures_easy_first_fast_eps, combined_postures_easy_first_long, combined_postures_easy_first_n8, combined_postures_easy_first_n8_lr_tenth, combined_postures_easy_first_n8_gs4, combined_postures_easy_first_n8_seq20, combined_postures_easy_first_n8_seq20_long, combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy,
-              combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k]
+              combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k,
+              combined_postures_easy_first_n8_energy_1200k, combined_postures_easy_first_n8_seq20_energy_1200k]
 # `reports/ablations.md` tabulates the win % of these (the default reading's rows) by stage
 # of training: whether 300,000 decisions is where the learning stops.
 growth_of: [combined_postures_easy_first_n8_energy, combined_postures_easy_first_n8_seq20_energy,
-            combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k]
+            combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k,
+            combined_postures_easy_first_n8_energy_1200k, combined_postures_easy_first_n8_seq20_energy_1200k]
 
 variants:
   # ---- the two readings compared --------------------------------------------------------
@@ -947,8 +949,8 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
   combined_postures_easy_first_n8_energy_600k:
-    description: combined_postures_easy_first_n8_energy trained to 600,000 decisions, every schedule the same in decisions (DQN, Double DQN)
-    algorithms: [dqn, ddqn]
+    description: combined_postures_easy_first_n8_energy trained to 600,000 decisions, every schedule the same in decisions (DQN, Double DQN; Dueling DQN from round 25)
+    algorithms: [dqn, ddqn, dueling_dqn]
     compared_with: [combined_postures_easy_first_n8_energy]
     set:
       <<: *combined
@@ -956,5 +958,50 @@ variants:
       posture_curriculum: *postures
       timesteps: 600000
       exploration_fraction: 0.025
+      n_envs: 8
+      aircraft.energy.enabled: true
+
+  # ---- round 25, fixed after round 24's seeds 0-3 were read and before any of it ran. At
+  # 600,000 decisions the win % of LSTM-DQN, Double DQN and DQN against the expert still
+  # rises in every fifth (LSTM-DQN 6, 34, 41, 49, 64; Double DQN 3, 20, 35, 46, 57; DQN 7,
+  # 28, 45, 44, 59) and LSTM-DQN is 1-11 points short of the done-when's 90 % against
+  # `straight` and `random` from fig9a/b/c. (v): Dueling DQN, never trained past 300,000,
+  # joins `_600k` (3 seeds; seeds 3-4 are `make ablations`'). (w): the same rows at 1,200,000
+  # decisions, every schedule the same in decisions (epsilon over the first 15,000), a
+  # checkpoint every 20,000 (60, as at 600,000, so the evaluation costs the same), 3 seeds of
+  # LSTM-DQN, DQN and Double DQN. LSTM-DQN-HER is left out: its win % against the expert
+  # stays at 0-5 in every fifth of 600,000 decisions, and its runs are the dearest. Measured:
+  # win % against the expert and win % all over the last fifth of checkpoints
+  # (960,000-1,200,000) against round 24's (480,000-600,000), Welch intervals; the growth table;
+  # the posture report (reports/ablations_postures_round_25.md: final fifth of checkpoints from
+  # fig9a/b/c against `straight`, `random`, the expert) against the done-when's bars. Check:
+  # the same seeds' checkpoints at multiples of 20,000 up to 600,000 should score as round
+  # 24's on the same CPU (`train_done.json: cpu`). No rule about the reading rests on round 25.
+  combined_postures_easy_first_n8_seq20_energy_1200k:
+    description: combined_postures_easy_first_n8_seq20_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (LSTM-DQN)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_600k]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 1200000
+      checkpoint_every: 20000
+      exploration_fraction: 0.0125
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+  combined_postures_easy_first_n8_energy_1200k:
+    description: combined_postures_easy_first_n8_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (DQN, Double DQN)
+    algorithms: [dqn, ddqn]
+    compared_with: [combined_postures_easy_first_n8_energy_600k]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 1200000
+      checkpoint_every: 20000
+      exploration_fraction: 0.0125
       n_envs: 8
       aircraft.energy.enabled: true
