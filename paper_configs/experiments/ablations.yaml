@@ -933,7 +933,7 @@ variants:
   # decisions is where the learning stops, the done-when's "largest profile you can run".
   # Seeds 3-4 added while seeds 0-2 ran and before any result was read (DQN's 600,000
   # decisions took 6 minutes on 2 cores, not the hours planned for): 5 seeds, as the
-  # default rows. Reported at seeds 0-3 (reading §9); seed 4 is `make ablations`' to run.
+  # default rows. Reported at 5 seeds (reading §9).
   combined_postures_easy_first_n8_seq20_energy_600k:
     description: combined_postures_easy_first_n8_seq20_energy trained to 600,000 decisions, every schedule the same in decisions (LSTM-DQN, LSTM-DQN-HER)
     algorithms: [lstm_dqn, lstm_dqn_her]
