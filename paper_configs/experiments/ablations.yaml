@@ -977,8 +977,7 @@ variants:
   # fig9a/b/c against `straight`, `random`, the expert) against the done-when's bars. Check:
   # the same seeds' checkpoints at multiples of 20,000 up to 600,000 should score as round
   # 24's on the same CPU (`train_done.json: cpu`). No rule about the reading rests on round 25.
-  # Reported (reading §9) for LSTM-DQN, Double DQN and Dueling DQN; DQN's 1,200,000 is
-  # `make ablations`' to run.
+  # Reported in reading §9.
   combined_postures_easy_first_n8_seq20_energy_1200k:
     description: combined_postures_easy_first_n8_seq20_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (LSTM-DQN)
     algorithms: [lstm_dqn]
