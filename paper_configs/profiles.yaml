@@ -24,6 +24,16 @@ medium:
   seeds: [0, 1, 2]
   evaluation_rounds: 100
   checkpoint_every: 5000
+large:
+  description: >-
+    the figures under the default reading at the experiments' own 300,000 decisions (the
+    ablations' budget for the default reading's rows, which these runs then train as), a
+    checkpoint every 10,000 decisions, 3 seeds (about 6 h on 2 cores)
+  timesteps: null
+  seeds: [0, 1, 2]
+  evaluation_rounds: 100
+  checkpoint_every: 10000
+  keep_checkpoints: best_and_last
 ablation:
   description: the ablations' own budget (50,000 decisions per run), 3 seeds (about 2.5 h on 2 cores)
   timesteps: null

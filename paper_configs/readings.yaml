@@ -77,8 +77,16 @@ default:
     # unit: a feed-forward gradient step per 32 decisions), as round 6 trained. Row
     # `combined_postures_easy_first_n8` against `_long` (both at 150,000): +15 [-39, +68]
     # (DQN); the best feed-forward reading measured (DDQN 57 [49, 66] win % all at 300,000).
-    # Epsilon keeps Table 3's decay over 30 % of the run (round 6: the first 15,000 decisions).
     n_envs: 8
+    # INTERPRETATION: epsilon decays over Table 3's 30 % of the run, but over no more than
+    # the first 15,000 decisions: the schedule of every row measured, round 6's 30 % of
+    # 50,000 and, from round 5's `combined_postures_easy_first_long` on, the same 15,000 at
+    # 150,000 to 1,200,000 decisions (`exploration_fraction` 0.1 to 0.0125). Runs of 50,000
+    # decisions or fewer keep Table 3's fraction; a 300,000-decision run (the `large` and
+    # `paper` profiles) explores as the rows it cites, not over 90,000. Row
+    # `combined_postures_easy_first_fast_eps` (5,000 decisions) against
+    # `combined_postures_easy_first`: +0 [-38, +39]; no longer decay was measured.
+    exploration_max_decisions: 15000
     # INTERPRETATION (SPEC §2, energy): the lift limit (n_z max falls with speed below the
     # corner speed) and drag (induced drag bleeds speed in hard turns), for both aircraft and
     # so for every opponent too. Without them a 9 g turn at the 80 m/s floor has a 73 m

@@ -53,7 +53,7 @@ def test_shipped_configs_load() -> None:
     assert fig11.checkpoint_every == 1000 and fig11.evaluation.rounds == 100
     assert set(fig11.evaluation.opponents) == {"expert", "pursuit", "evade", "straight", "random"}
     assert isinstance(fig12, DerivedExperiment) and fig12.uses.experiment == "fig10"
-    assert set(load_profiles()) == {"smoke", "quick", "medium", "ablation", "paper"}
+    assert set(load_profiles()) == {"smoke", "quick", "medium", "large", "ablation", "paper"}
     claims = load_paper_results()
     assert claims.win_rate_vs_expert["lstm_dqn_her"] == pytest.approx(0.60)
     assert claims.convergence_episode.fig10["fig9a"]["lstm_dqn"] == 700
@@ -101,6 +101,31 @@ def test_overrides_reach_hyperparameters_and_run_keys() -> None:
     assert config.minimax is True and config.timesteps == 3000
     assert config.evaluation.rounds == 10
     assert config.hyperparams["policy_kwargs"]["net_arch"] == [32, 32]
+
+
+def test_exploration_cap_is_resolved_into_the_stored_fraction() -> None:
+    """``exploration_max_decisions`` keeps epsilon's decay within the first N decisions
+    whatever the budget: where it binds the run stores the fraction it trains with (the
+    same config as that fraction given directly), where it does not the config is the one
+    without it (runs it leaves alone keep their identity); a bad value names the key."""
+    hyperparams, experiment = load_hyperparams(), load_experiment("fig11")
+    assert isinstance(experiment, Experiment)
+
+    def stored(*overrides: str) -> dict:
+        return resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"),
+                           hyperparams, parse_overrides(["timesteps=4000", *overrides]),
+                           reading="paper").as_json()
+
+    assert stored()["hyperparams"]["exploration_fraction"] == 0.3  # Table 3: 1,200 decisions
+    assert stored("exploration_max_decisions=400") == stored("exploration_fraction=0.1")
+    assert stored("exploration_max_decisions=1200") == stored()
+    assert stored("exploration_max_decisions=5000") == stored()
+    assert stored("timesteps=8000", "exploration_max_decisions=400") == stored(
+        "timesteps=8000", "exploration_fraction=0.05")
+    for bad in ("0", "-3", "fast", "true", "1.5"):
+        with pytest.raises(ConfigError, match="exploration_max_decisions: expected a "
+                                              "positive integer, got"):
+            stored(f"exploration_max_decisions={bad}")
 
 
 def test_unknown_hyperparameter_override_names_allowed_ones() -> None:
@@ -176,7 +201,8 @@ def test_missing_files_and_names(tmp_path: Path) -> None:
                        match=r"no experiment named 'fig99'; available: ablations, fig10"):
         load_experiment("fig99")
     with pytest.raises(ConfigError,
-                       match="unknown profile; allowed: smoke, quick, medium, ablation, paper"):
+                       match="unknown profile; allowed: smoke, quick, medium, large, "
+                             "ablation, paper"):
         load_profile("huge")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_paper_results(_write(tmp_path, "broken.yaml", "win_rate_vs_expert: [1,"))

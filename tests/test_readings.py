@@ -54,6 +54,7 @@ def test_the_figures_default_to_the_ablations_reading_and_ablations_to_the_paper
     assert readings["paper"].set == {} and readings["paper"].algorithms == {}
 
 
+@pytest.mark.parametrize("profile", ["medium", "large"])
 @pytest.mark.parametrize(("algo", "variant"), [
     ("dqn", "combined_postures_easy_first_n8_energy"),
     ("ddqn", "combined_postures_easy_first_n8_energy"),
@@ -61,13 +62,16 @@ def test_the_figures_default_to_the_ablations_reading_and_ablations_to_the_paper
     ("lstm_dqn", "combined_postures_easy_first_n8_seq20_energy"),
     ("lstm_dqn_her", "combined_postures_easy_first_n8_seq20_energy"),
 ])
-def test_the_default_reading_is_the_ablated_one(algo: str, variant: str) -> None:
-    """Everything but the budget and epsilon's schedule (a fraction of the run: Table 3's
-    0.3 of 50,000 decisions is round 6's 15,000) equals the ablation row it cites."""
-    ours, ablated = figure_run(algo).as_json(), ablation_run(algo, variant).as_json()
+def test_the_default_reading_is_the_ablated_one(algo: str, variant: str, profile: str) -> None:
+    """Everything but the budget equals the ablation row it cites, epsilon's decay over the
+    first 15,000 decisions included (Table 3's 0.3 of `medium`'s 50,000; capped at `large`'s
+    300,000, where the runs are then the rows' own training: the same config but for the
+    evaluation)."""
+    ours = figure_run(algo, profile=profile).as_json()
+    ablated = ablation_run(algo, variant).as_json()
     assert ours["game"] == ablated["game"] and ours["scenario"] == ablated["scenario"]
     for key in set(ours) | set(ablated):
-        if key not in BUDGET and key != "hyperparams":
+        if key not in BUDGET and key not in ("hyperparams", "keep_checkpoints"):
             assert ours.get(key) == ablated.get(key), key
     ours_h = {k: v for k, v in ours["hyperparams"].items() if k != "exploration_fraction"}
     ablated_h = {k: v for k, v in ablated["hyperparams"].items() if k != "exploration_fraction"}
@@ -75,6 +79,9 @@ def test_the_default_reading_is_the_ablated_one(algo: str, variant: str) -> None
     decay = ours["hyperparams"]["exploration_fraction"] * ours["timesteps"]
     assert decay == pytest.approx(
         ablated["hyperparams"]["exploration_fraction"] * ablated["timesteps"])
+    if profile == "large":
+        assert ours["hyperparams"] == ablated["hyperparams"]
+        assert ours["timesteps"] == ablated["timesteps"] == 300000
 
 
 def test_every_key_of_the_default_reading_is_marked_as_an_interpretation() -> None:

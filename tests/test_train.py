@@ -124,7 +124,8 @@ def test_cli_rejects_bad_input(tmp_path: Path) -> None:
     bad = bench("dqn", "--set", "learning_rat=0.1")
     assert bad.returncode == 2 and "learning_rat" in bad.stdout and "allowed" in bad.stdout
     bad = bench("dqn", "--profile", "huge")
-    assert bad.returncode == 2 and "allowed: smoke, quick, medium, ablation, paper" in bad.stdout
+    assert bad.returncode == 2
+    assert "allowed: smoke, quick, medium, large, ablation, paper" in bad.stdout
     bad = bench("rainbow")
     assert bad.returncode == 2 and "invalid choice" in bad.stderr
     assert not any(tmp_path.iterdir())  # nothing was written

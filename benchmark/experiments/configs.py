@@ -40,7 +40,7 @@ ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
     "posture_curriculum", "keep_checkpoints", "n_envs", "learning_rate_final",
-    "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
+    "exploration_max_decisions", "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
 )
 
 
@@ -622,6 +622,7 @@ def resolve_run(
         else:
             name = key.removeprefix("hyperparams.")
             _set_dotted(config["hyperparams"], name, value)
+    _cap_exploration(config)
     _check_run(config)
     _check_postures(game, config.get("posture_curriculum"))
     cls = algos.ALGOS[algo].algorithm_class(bool(config["minimax"]))
@@ -652,6 +653,27 @@ def _check_postures(game: Any, stages: Any) -> None:
             apply_overrides(game.scenario, overrides)
         except ScenarioError as error:
             raise ConfigError(f"posture_curriculum: {' '.join(str(error).split())}") from None
+
+
+def _cap_exploration(config: dict[str, Any]) -> None:
+    """Resolve ``exploration_max_decisions`` into the stored ``exploration_fraction``.
+
+    SB3 decays epsilon over a fraction of the run, so a longer budget would also explore
+    longer; the cap keeps the decay within the first N decisions whatever the profile
+    (``min(fraction, N / timesteps)``). The key is consumed here: the config stores the
+    fraction the run trains with, so runs the cap leaves alone keep their identity."""
+    cap = config.pop("exploration_max_decisions", None)
+    if cap is None:
+        return
+    if not isinstance(cap, int) or isinstance(cap, bool) or cap <= 0:
+        raise ConfigError(f"exploration_max_decisions: expected a positive integer, got {cap!r}")
+    fraction = config["hyperparams"].get("exploration_fraction")
+    if isinstance(fraction, bool) or not isinstance(fraction, int | float):
+        raise ConfigError(f"exploration_max_decisions: needs a numeric exploration_fraction "
+                          f"to cap, got exploration_fraction {fraction!r}")
+    timesteps = config["timesteps"]
+    if isinstance(timesteps, int) and not isinstance(timesteps, bool) and timesteps > 0:
+        config["hyperparams"]["exploration_fraction"] = min(fraction, cap / timesteps)
 
 
 def _check_run(config: Mapping[str, Any]) -> None:
