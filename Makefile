@@ -44,13 +44,14 @@ test: check-lock $(STAMP)
 # Pin the throughput benchmarks to one core where taskset exists (the goals are per core).
 ONE_CORE := $(shell command -v taskset >/dev/null 2>&1 && echo taskset -c 0)
 
-# The paper's experiments under the default reading at the `medium` profile, the
-# paper-literal reading beside them (resumable: re-running skips finished runs), the report
-# (with the ablations' committed runs), then the expert match-ups and the performance figures.
+# The paper's experiments under the default reading at the `large` profile (300,000
+# decisions a run), the paper-literal Fig. 11 beside them (resumable: re-running skips
+# finished runs), the report (with the committed runs of both, which a run finished under
+# runs/ replaces), then the expert match-ups and the performance figures.
 reproduce: check-lock $(STAMP)
-	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile medium --jobs 2 --no-report
-	$(VENV)/bin/bench reproduce fig10 fig11 --profile medium --reading paper --jobs 2 --no-report
-	$(VENV)/bin/bench report --runs runs reports/ablation_runs --out reports
+	$(VENV)/bin/bench reproduce fig10 fig11 fig12 --profile large --jobs 2 --no-report
+	$(VENV)/bin/bench reproduce fig11 --profile large --reading paper --jobs 2 --no-report
+	$(VENV)/bin/bench report --runs runs reports/large_runs reports/ablation_runs --out reports
 	$(VENV)/bin/bench perf reproduce --runs runs --markdown reports/perf.md
 	$(VENV)/bin/bench play --report reports/experts.md --rounds 100 --seed 0
 	NUMBA_NUM_THREADS=1 $(ONE_CORE) $(VENV)/bin/bench perf env --seconds 5 --markdown reports/perf.md

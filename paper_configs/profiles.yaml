@@ -27,8 +27,8 @@ medium:
 large:
   description: >-
     the figures under the default reading at the experiments' own 300,000 decisions (the
-    ablations' budget for the default reading's rows, which these runs then train as), a
-    checkpoint every 10,000 decisions, 3 seeds (about 6 h on 2 cores)
+    ablations' budget for the default reading's rows, which Fig. 11's runs then train as),
+    a checkpoint every 10,000 decisions, 3 seeds (61 min for the 45 runs on 2 cores)
   timesteps: null
   seeds: [0, 1, 2]
   evaluation_rounds: 100
