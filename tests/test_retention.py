@@ -19,6 +19,7 @@ from benchmark.experiments.configs import (
 from benchmark.experiments.evaluation import evaluate_run, selection_key
 from benchmark.experiments.runs import RunPaths, read_json
 from benchmark.experiments.training import check_stored_config, train_run
+from benchmark.perf.reproduce import run_costs
 
 TINY = ["timesteps=500", "checkpoint_every=100", "learning_starts=50", "batch_size=8",
         "buffer_size=2000", "evaluation.rounds=4", "evaluation.opponents=[expert, random]"]
@@ -57,6 +58,9 @@ def test_pruned_runs_give_the_numbers_of_kept_ones(algo: str, tmp_path: Path) ->
     assert read_json(pruned.eval_done)["checkpoints"] == 5
     assert read_json(pruned.train_done)["eval_s"] > 0.0
     assert read_json(kept.train_done)["eval_s"] == 0.0
+    # `bench perf reproduce` charges the evaluation to every evaluated checkpoint
+    for root in ("all", "pruned"):
+        assert run_costs(tmp_path / root)["checkpoints"].tolist() == [5]
 
 
 def test_retention_is_not_a_difference_between_configs(tmp_path: Path) -> None:

@@ -41,7 +41,8 @@ def run_costs(runs_root: Path | str, groups: Sequence[str] | None = None) -> pd.
         runs = runs[runs["experiment"].isin(list(groups))]
     costs = runs[["experiment", "algo", "scenario", "seed", "profile", *TIMING_KEYS]].copy()
     costs["timesteps"] = runs["train_timesteps"].astype(int)
-    costs["checkpoints"] = runs["n_checkpoints"]
+    # evaluated checkpoints: a best_and_last run evaluates every one and keeps two
+    costs["checkpoints"] = runs["n_evaluations"]
     costs["opponents"] = runs["n_opponents"]
     costs["train_s"] = runs["train_wall_s"]
     costs["eval_s"] = runs["eval_wall_s"].fillna(0.0)
