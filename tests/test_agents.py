@@ -505,6 +505,20 @@ def test_runs_report_scores_the_final_checkpoints_from_every_posture(
                  "--groups", group, "--rounds", "3", "--perturbed"]) == 0
     capsys.readouterr()
     assert tables(report.read_text()) == tables(text)
+    # Fig. 10's runs of one algorithm start from two postures: a table for each.
+    twin = tmp_path / "twin"
+    shutil.copytree(run.root.parents[2], twin / group)
+    shutil.copytree(run.root, twin / group / "dqn" / "fig9a" / run.root.name)
+    assert main(["play", "--runs-report", str(tmp_path / "twin.md"), "--runs", str(twin),
+                 "--groups", group, "--rounds", "3"]) == 0
+    capsys.readouterr()
+    twin_text = (tmp_path / "twin.md").read_text()
+    seeds = f"Seeds {run.load_config().seed}."
+    reading = run.load_config().reading or "paper"
+    for scenario in ("fig9a", run.root.parts[-2]):
+        assert f"## {group} / dqn / trained from {scenario} ({reading} reading)\n\n{seeds}" in (
+            twin_text)
+    assert twin_text.count("\n## ") == 2
     assert main(["play", "--runs-report", str(report), "--runs", str(root)]) == 2
     assert "needs --groups" in capsys.readouterr().err
     assert main(["play", "--runs-report", str(report), "--runs", str(root),
