@@ -79,9 +79,9 @@ default:
     # (DQN); the best feed-forward reading measured (DDQN 57 [49, 66] win % all at 300,000).
     n_envs: 8
     # INTERPRETATION: epsilon decays over Table 3's 30 % of the run, but over no more than
-    # the first 15,000 decisions: the schedule of every row measured, round 6's 30 % of
-    # 50,000 and, from round 5's `combined_postures_easy_first_long` on, the same 15,000 at
-    # 150,000 to 1,200,000 decisions (`exploration_fraction` 0.1 to 0.0125). Runs of 50,000
+    # the first 15,000 decisions: the schedule of every row the reading rests on, round 6's
+    # 30 % of 50,000 and, from round 5's `combined_postures_easy_first_long` on, the same
+    # 15,000 at 150,000 to 1,200,000 decisions (`exploration_fraction` 0.1 to 0.0125). Runs of 50,000
     # decisions or fewer keep Table 3's fraction; a 300,000-decision run (the `large` and
     # `paper` profiles) explores as the rows it cites, not over 90,000. Row
     # `combined_postures_easy_first_fast_eps` (5,000 decisions) against
