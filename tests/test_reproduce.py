@@ -153,6 +153,55 @@ def test_killed_reproduce_resumes_to_the_same_results(
     assert _results(runs, "fig11") == _results(smoke[0], "fig11")
 
 
+def test_sigterm_stops_reproduce_with_its_finished_runs_recorded(tmp_path: Path) -> None:
+    """The manifest lists each run as it finishes; SIGTERM to ``bench reproduce`` alone marks
+    the invocation interrupted and stops the workers of the runs in flight."""
+    runs = tmp_path / "runs"
+    process = subprocess.Popen(
+        _bench("reproduce", "fig11", "--profile", "smoke", "--reading", "paper", "--jobs", "2",
+               "--runs", str(runs), "--no-report", "--set", "timesteps=600",
+               "--set", "evaluation.rounds=4"),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    manifest_path = runs / "manifest.json"
+    deadline = time.monotonic() + 300
+    try:
+        while time.monotonic() < deadline:
+            if manifest_path.is_file():
+                break
+            assert process.poll() is None, "reproduce ended before it could be stopped"
+            time.sleep(0.05)
+        else:
+            pytest.fail("no run finished in time")
+        running = json.loads(manifest_path.read_text())
+        process.send_signal(signal.SIGTERM)
+        stdout, _ = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert running["invocations"][-1]["status"] == "running"
+    assert len(running["runs"]) == running["invocations"][-1]["runs_finished"] >= 1
+    assert process.returncode == 130, stdout[-2000:]
+    assert "interrupted" in stdout
+    manifest = json.loads(manifest_path.read_text())
+    assert manifest["invocations"][-1]["status"] == "interrupted"
+    assert set(running["runs"]) <= set(manifest["runs"])
+    for label in manifest["runs"]:
+        assert (Path(manifest["runs"][label]["root"]) / "eval_done.json").is_file(), label
+    # Two runs were in flight, one of them just started: at most one can have finished since
+    # (between its worker's last write and the stop); waiting for them would finish both.
+    trained = list(runs.glob("fig11/*/*/seed_0/train_done.json"))
+    assert len(trained) <= len(manifest["runs"]) + 1
+    deadline = time.monotonic() + 30  # no worker is left training on its own
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(process.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        pytest.fail("processes of the stopped reproduce are still running")
+
+
 def test_stored_run_with_another_config_is_refused(smoke: tuple[Path, Path, str]) -> None:
     with pytest.raises(ConfigError, match=r"different config \(differs in: .*hyperparams"):
         plan_runs(["fig11"], "smoke", [0], smoke[0], {"learning_rate": 0.5}, reading="paper")

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 import shlex
+import signal
 import sys
-import time
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -19,7 +19,7 @@ from benchmark.experiments.configs import (
     load_profile,
     parse_overrides,
 )
-from benchmark.experiments.execution import execute_planned, write_manifest
+from benchmark.experiments.execution import ManifestRecorder, execute_planned
 from benchmark.experiments.params_file import overrides_by_algorithm
 from benchmark.experiments.planning import parse_shard, plan_runs, shard_of
 from benchmark.experiments.ray_executor import ExecutorError, check_ray_arguments
@@ -96,17 +96,25 @@ def run(args: argparse.Namespace) -> int:
         print_error(console, error)
         return 2
     started = datetime.now(UTC).isoformat(timespec="seconds")
-    clock = time.perf_counter()
+    record = ManifestRecorder(args.runs, args, seeds, started)
     todo = [r for r in planned if not r.finished]
     console.print(f"{len(planned)} runs ({len(planned) - len(todo)} already finished), "
                   f"profile {args.profile}, seeds {seeds}, {args.jobs} job(s)")
+    previous_handler = signal.signal(signal.SIGTERM, _interrupt)
     try:
-        results, failed = execute_planned(todo, args.jobs, console, args.executor, args.address)
+        results, failed = execute_planned(todo, args.jobs, console, args.executor,
+                                          args.address, on_progress=record)
     except ExecutorError as error:  # the cluster at --address cannot be reached
         print_error(console, error)
         return 2
-    wall = time.perf_counter() - clock
-    write_manifest(args.runs, args, seeds, started, wall, results, failed)
+    except KeyboardInterrupt:
+        record(record.results, record.failed, status="interrupted")
+        console.print(f"[red]interrupted[/red]: {len(record.results)} run(s) finished and kept "
+                      f"in {args.runs}; the runs in flight start over next time")
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous_handler)
+    record(results, failed, status="finished")
     if failed:
         console.print(f"[red]{len(failed)} run(s) failed:[/red] {', '.join(failed)}")
     if not args.no_report:
@@ -114,3 +122,8 @@ def run(args: argparse.Namespace) -> int:
         report = build_report(args.runs, args.out, reading=args.reading)
         console.print(f"report: {report}")
     return 1 if failed else 0
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    """SIGTERM ends ``bench reproduce`` as Ctrl-C does, through its bookkeeping."""
+    raise KeyboardInterrupt(signal.Signals(signum).name)

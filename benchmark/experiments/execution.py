@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import queue
+import time
+from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from datetime import UTC, datetime
 from pathlib import Path
@@ -30,8 +32,12 @@ from benchmark.experiments.task import execute_run
 
 def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],
                    started: str, wall_s: float, results: list[dict[str, Any]],
-                   failed: list[str]) -> dict[str, Any]:
-    """``<runs>/manifest.json``: how the stored results were produced (read by the report)."""
+                   failed: list[str], status: str = "finished") -> dict[str, Any]:
+    """``<runs>/manifest.json``: how the stored results were produced (read by the report).
+
+    One invocation (``args.command_line`` started at ``started``) is one entry of
+    ``invocations``; writing it again replaces that entry, so it can be kept current while
+    the invocation runs (``status`` running, then finished or interrupted)."""
     path = runs_root / "manifest.json"
     previous = read_json(path) if path.is_file() else {}
     per_run = dict(previous.get("runs", {}))
@@ -43,9 +49,14 @@ def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],
     experiments = list(dict.fromkeys([*previous.get("experiments", []), *args.experiments]))
     history = list(previous.get("invocations", []))
     executor = getattr(args, "executor", "local")
-    history.append({"command": args.command_line, "started_utc": started, "wall_s": wall_s,
-                    "runs_finished": len(results), "runs_failed": failed,
-                    "executor": executor, "address": getattr(args, "address", None)})
+    entry = {"command": args.command_line, "started_utc": started, "wall_s": wall_s,
+             "runs_finished": len(results), "runs_failed": list(failed), "status": status,
+             "executor": executor, "address": getattr(args, "address", None)}
+    if history and (history[-1].get("command"), history[-1].get("started_utc")) == (
+            args.command_line, started):
+        history[-1] = entry
+    else:
+        history.append(entry)
     manifest = {
         "profile": args.profile,
         "seeds": seeds,
@@ -66,9 +77,33 @@ def write_manifest(runs_root: Path, args: argparse.Namespace, seeds: list[int],
     return manifest
 
 
+class ManifestRecorder:
+    """Keeps ``<runs>/manifest.json`` current during one invocation of ``bench reproduce``.
+
+    Called after every finished run and once at the end, so a kill loses no finished run's
+    entry and the invocation stays listed with its status (running, finished, interrupted).
+    """
+
+    def __init__(self, runs_root: Path, args: argparse.Namespace, seeds: list[int],
+                 started: str) -> None:
+        self.runs_root, self.args, self.seeds, self.started = runs_root, args, seeds, started
+        self.results: list[dict[str, Any]] = []  # as of the last call
+        self.failed: list[str] = []
+        self._clock = time.perf_counter()
+
+    def __call__(self, results: list[dict[str, Any]], failed: list[str],
+                 status: str = "running") -> dict[str, Any]:
+        self.results, self.failed = results, failed
+        return write_manifest(self.runs_root, self.args, self.seeds, self.started,
+                              time.perf_counter() - self._clock, results, failed, status)
+
+
 def execute_planned(todo: list[PlannedRun], jobs: int, console: Any, executor: str = "local",
-                    address: str | None = None) -> tuple[list[dict], list[str]]:
-    """Run ``todo`` with rich progress bars; one summary line per finished run."""
+                    address: str | None = None,
+                    on_progress: Callable[[list[dict], list[str]], Any] | None = None,
+                    ) -> tuple[list[dict], list[str]]:
+    """Run ``todo`` with rich progress bars; one summary line per finished run, after which
+    ``on_progress(results, failed)`` sees the runs finished and failed so far."""
 
     results: list[dict[str, Any]] = []
     failed: list[str] = []
@@ -94,13 +129,15 @@ def execute_planned(todo: list[PlannedRun], jobs: int, console: Any, executor: s
             if error is not None:
                 failed.append(run.label)
                 bars.console.print(f"[red]FAILED[/red] {run.label}: {error!r}")
-                return
-            assert result is not None
-            results.append(result)
-            bars.console.print(
-                f"done {run.label}: {result['timesteps']} steps, train "
-                f"{result['train_wall_s']:.0f} s, eval {result['eval_wall_s']:.0f} s; "
-                f"{result['summary']}; {result['final']}")
+            else:
+                assert result is not None
+                results.append(result)
+                bars.console.print(
+                    f"done {run.label}: {result['timesteps']} steps, train "
+                    f"{result['train_wall_s']:.0f} s, eval {result['eval_wall_s']:.0f} s; "
+                    f"{result['summary']}; {result['final']}")
+            if on_progress is not None:
+                on_progress(results, failed)
 
         if executor == "ray":
 
@@ -148,6 +185,12 @@ def _execute_pool(todo: list[PlannedRun], jobs: int, on_message: Any, on_finishe
                     _drain(messages, on_message, timeout=0.0)
                     error = future.exception()
                     on_finished(futures[future], None if error else future.result(), error)
+        except BaseException:
+            # Interrupted (Ctrl-C, SIGTERM): a run in flight starts over next time anyway, so
+            # stop its worker now rather than wait for it or leave it writing on its own.
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                process.terminate()
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
