@@ -993,9 +993,19 @@ variants:
       sequence_length: 20
       train_freq: 25
       aircraft.energy.enabled: true
+  # ---- round 26, fixed before it ran: Dueling DQN, the one feed-forward algorithm not yet
+  # trained past 600,000 decisions, joins `_1200k` (3 seeds), so that the done-when's bars
+  # (90 % against `straight` and `random` from fig9a/b/c) are measured at the largest budget
+  # for every algorithm but LSTM-DQN-HER (its 1,200,000-decision runs, 35-55 min each on 2
+  # cores going by its 600,000-decision ones, are left to a later round). Measured as
+  # round 25: win % against the expert and win % all over the last fifth of checkpoints
+  # against its `_600k` row (5 seeds), Welch intervals; the posture report against the bars (reports/ablations_postures_round_26.md,
+  # by the command in its header; `make ablations` writes the whole group, Dueling DQN
+  # included, into round 25's). No rule about the reading rests on round 26. Reported in
+  # reading §9.
   combined_postures_easy_first_n8_energy_1200k:
-    description: combined_postures_easy_first_n8_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (DQN, Double DQN)
-    algorithms: [dqn, ddqn]
+    description: combined_postures_easy_first_n8_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (DQN, Double DQN; Dueling DQN from round 26)
+    algorithms: [dqn, ddqn, dueling_dqn]
     compared_with: [combined_postures_easy_first_n8_energy_600k]
     set:
       <<: *combined
