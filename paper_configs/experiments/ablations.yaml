@@ -978,9 +978,16 @@ variants:
   # the same seeds' checkpoints at multiples of 20,000 up to 600,000 should score as round
   # 24's on the same CPU (`train_done.json: cpu`). No rule about the reading rests on round 25.
   # Reported in reading §9.
+  # ---- round 27, fixed after round 26 and before it ran: LSTM-DQN-HER joins `_1200k`
+  # (3 seeds), the done-when's own algorithm at the largest budget any algorithm has had. Its
+  # win % against the expert stayed at 0-5 in every fifth of 600,000 decisions, so the
+  # question is whether it starts to rise later, as Dueling DQN's did (9, 8, 33, 53, 63 % by
+  # fifths). Measured as round 25: win % against the expert and win % all over the last fifth
+  # against its `_600k` row (5 seeds), Welch intervals, and the growth table. Its posture
+  # report is left to `make ablations` (round 25's). No rule about the reading rests on it.
   combined_postures_easy_first_n8_seq20_energy_1200k:
-    description: combined_postures_easy_first_n8_seq20_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (LSTM-DQN)
-    algorithms: [lstm_dqn]
+    description: combined_postures_easy_first_n8_seq20_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (LSTM-DQN; LSTM-DQN-HER from round 27)
+    algorithms: [lstm_dqn, lstm_dqn_her]
     compared_with: [combined_postures_easy_first_n8_seq20_energy_600k]
     set:
       <<: *combined
