@@ -983,8 +983,9 @@ variants:
   # win % against the expert stayed at 0-5 in every fifth of 600,000 decisions, so the
   # question is whether it starts to rise later, as Dueling DQN's did (9, 8, 33, 53, 63 % by
   # fifths). Measured as round 25: win % against the expert and win % all over the last fifth
-  # against its `_600k` row (5 seeds), Welch intervals, and the growth table. Its posture
-  # report is left to `make ablations` (round 25's). No rule about the reading rests on it.
+  # against its `_600k` row (5 seeds), Welch intervals, the growth table and the posture
+  # report (reports/ablations_postures_round_27.md, by the command in its header; `make
+  # ablations` writes the whole group into round 25's). No rule about the reading rests on it.
   combined_postures_easy_first_n8_seq20_energy_1200k:
     description: combined_postures_easy_first_n8_seq20_energy trained to 1,200,000 decisions, every schedule the same in decisions, a checkpoint every 20,000 (LSTM-DQN; LSTM-DQN-HER from round 27)
     algorithms: [lstm_dqn, lstm_dqn_her]
