@@ -18,6 +18,7 @@ import pytest
 
 from benchmark.cli import main
 from benchmark.experiments.configs import (
+    PAPER_READING,
     Experiment,
     load_experiment,
     load_hyperparams,
@@ -514,7 +515,7 @@ def test_runs_report_scores_the_final_checkpoints_from_every_posture(
     capsys.readouterr()
     twin_text = (tmp_path / "twin.md").read_text()
     seeds = f"Seeds {run.load_config().seed}."
-    reading = run.load_config().reading or "paper"
+    reading = run.load_config().reading or PAPER_READING
     for scenario in ("fig9a", run.root.parts[-2]):
         assert f"## {group} / dqn / trained from {scenario} ({reading} reading)\n\n{seeds}" in (
             twin_text)

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.experiments.configs import PAPER_READING
 from benchmark.experiments.export import finished_runs
 from benchmark.experiments.runs import RunPaths, load_model, read_json, write_json_atomic
 from benchmark.matches.agent_postures import play_agent, postures_words, report_postures
@@ -119,7 +120,7 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
                   for run in group_runs]
         configs = [run.load_config() for run in group_runs]
         seeds = [config.seed for config in configs]
-        reading = configs[0].reading or "paper"
+        reading = configs[0].reading or PAPER_READING
         trained = (f" / trained from {scenario} ({reading} reading)"
                    if scenarios[group, algo] > 1 else "")
         lines += [f"## {group} / {algo}{trained}", "",
