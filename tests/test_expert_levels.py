@@ -97,3 +97,28 @@ def test_the_mixture_plays_one_member_per_round_drawn_from_its_seed() -> None:
         member.reset(seeds=11)
         chosen = mixture.choice == k
         assert np.array_equal(actions[chosen], member.act(core, BLUE)[chosen]), name
+
+
+def test_mixture_weights_set_how_often_each_member_is_drawn() -> None:
+    from envs.experts.opponent import MIXTURE_MEMBERS, MixtureOpponent
+
+    rounds = 4000
+    uniform = make_opponent("mixture", rounds, seed=3)
+    equal = make_opponent("mixture", rounds, seed=3,
+                          mixture_weights=dict.fromkeys(MIXTURE_MEMBERS, 2.0))
+    assert np.array_equal(uniform.choice, equal.choice)  # equal weights: the uniform draw
+    weighted = make_opponent("mixture", rounds, seed=3, mixture_weights={"straight": 3})
+    assert isinstance(weighted, MixtureOpponent)
+    share = np.bincount(weighted.choice, minlength=len(MIXTURE_MEMBERS)) / rounds
+    expected = np.array([3.0, *[1.0] * (len(MIXTURE_MEMBERS) - 1)]) / (len(MIXTURE_MEMBERS) + 2)
+    # 4 binomial standard errors at most (0.0072 for 3/10, 0.0052 for 1/10)
+    assert np.all(np.abs(share - expected) < 4 * np.sqrt(expected * (1 - expected) / rounds))
+    only = make_opponent("mixture", 50, seed=1, mixture_weights={
+        name: 0.0 for name in MIXTURE_MEMBERS if name != "evade"})
+    assert set(only.choice) == {MIXTURE_MEMBERS.index("evade")}  # weight 0: never drawn
+    with pytest.raises(ValueError, match="unknown member 'ace'; allowed: straight"):
+        make_opponent("mixture", mixture_weights={"ace": 1})
+    with pytest.raises(ValueError, match="mixture_weights.random: expected a finite number"):
+        make_opponent("mixture", mixture_weights={"random": -1})
+    with pytest.raises(ValueError, match="at least one member"):
+        make_opponent("mixture", mixture_weights=dict.fromkeys(MIXTURE_MEMBERS, 0))

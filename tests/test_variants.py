@@ -112,6 +112,27 @@ def test_curriculum_swaps_the_training_opponent_at_its_steps() -> None:
     assert seen == ["random", "random", "expert_2", "expert_2"]
 
 
+def test_mixture_weights_reach_every_training_mixture_and_are_checked() -> None:
+    from benchmark.experiments.training import _training_env
+
+    config = ablation_run(None, opponent="mixture", mixture_weights={"straight": 3},
+                          opponent_curriculum=[[0, "random"], [10, "mixture"]])
+    assert config.as_json()["mixture_weights"] == {"straight": 3}
+    assert "mixture_weights" not in ablation_run(None).as_json()  # unset: not stored
+    env = _training_env(config)
+    assert env.unwrapped.opponent.bounds[0] == pytest.approx(0.3)  # straight: 3 of 10
+    curriculum = OpponentCurriculum([env], config.opponent_curriculum, config.mixture_weights)
+
+    class Clock:
+        num_timesteps = 10
+
+    curriculum.model = Clock()  # type: ignore[assignment]
+    curriculum.on_step()
+    assert env.unwrapped.opponent.bounds[0] == pytest.approx(0.3)
+    with pytest.raises(ConfigError, match="unknown member 'ace'; allowed: straight, random"):
+        ablation_run(None, mixture_weights={"ace": 2})
+
+
 def test_randomized_training_is_evaluated_from_the_fixed_posture() -> None:
     config = ablation_run("randomized")
     assert game_arguments(config)["scenario"].randomize.enabled

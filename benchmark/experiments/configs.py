@@ -32,6 +32,7 @@ from envs.config_files import (
 )
 from envs.config_files import read_yaml as _read_yaml
 from envs.experts import EXPERT_NAMES
+from envs.experts.opponent import mixture_weights
 from envs.scenario import ScenarioError, apply_overrides, list_scenarios
 
 ALGORITHM_ORDER: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "lstm_dqn_her")
@@ -40,7 +41,8 @@ ENV_IDS: tuple[str, ...] = ("TZSG3D-v0", "TZSG3D-Goal-v0")
 RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
     "posture_curriculum", "keep_checkpoints", "n_envs", "learning_rate_final",
-    "exploration_max_decisions", "evaluation.opponents", "evaluation.rounds", "evaluation.seed",
+    "mixture_weights", "exploration_max_decisions", "evaluation.opponents", "evaluation.rounds",
+    "evaluation.seed",
 )
 
 
@@ -349,6 +351,16 @@ class RunConfig(StrictModel):
     """The learning rate at the run's last decision: it falls linearly from the
     hyperparameters' ``learning_rate`` at the first (SB3's ``LinearSchedule`` on the run's
     progress); None: ``learning_rate`` throughout."""
+    mixture_weights: dict[str, float] | None = None
+    """``{member: weight}``: how often the training ``mixture`` draws each of its members
+    (a member not named weighs 1, ``envs.experts.opponent.mixture_weights``); None: every
+    member equally. Evaluation plays each opponent by name and is not affected."""
+
+    @field_validator("mixture_weights")
+    @classmethod
+    def _mixture(cls, value: dict[str, float] | None) -> dict[str, float] | None:
+        mixture_weights(value)
+        return value
 
     @field_validator("posture_curriculum")
     @classmethod
@@ -373,7 +385,7 @@ class RunConfig(StrictModel):
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
         for key in ("game", "variant", "reading", "opponent_curriculum", "posture_curriculum",
-                    "keep_checkpoints", "n_envs", "learning_rate_final"):
+                    "keep_checkpoints", "n_envs", "learning_rate_final", "mixture_weights"):
             if data[key] is None:
                 del data[key]
         return data

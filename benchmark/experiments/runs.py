@@ -37,6 +37,7 @@ import envs  # noqa: F401  (registers the ids)
 from algos.lstm_dqn import LSTMDQN
 from benchmark.experiments.configs import RunConfig, validate_model
 from benchmark.experiments.game import game_from_config
+from envs.experts import Opponent
 from envs.files import write_atomic
 from envs.layout import REWARD_TERMS
 from envs.scenario import Randomization
@@ -194,8 +195,9 @@ def game_arguments(config: RunConfig, fixed_posture: bool = False) -> dict[str, 
     return {"scenario": scenario, "aircraft": game.aircraft}
 
 
-def make_env(config: RunConfig, opponent: str | None = None, **kwargs: Any) -> Any:
-    """One gymnasium env as the run trained on (``opponent`` replaces the training one)."""
+def make_env(config: RunConfig, opponent: str | Opponent | None = None, **kwargs: Any) -> Any:
+    """One gymnasium env as the run trained on (``opponent``, a name or an opponent object,
+    replaces the training one)."""
 
 
     return gym.make(config.env_id, **game_arguments(config),

@@ -118,10 +118,12 @@ class PostureStages(gym.Wrapper):
 class OpponentCurriculum(BaseCallback):
     """Replaces the training envs' opponent at the steps of ``opponent_curriculum``."""
 
-    def __init__(self, envs: list[gym.Env], stages: list[tuple[int, str]]) -> None:
+    def __init__(self, envs: list[gym.Env], stages: list[tuple[int, str]],
+                 mixture_weights: dict[str, float] | None = None) -> None:
         super().__init__(verbose=0)
         self.games = [env.unwrapped for env in envs]
         self.stages = list(stages)
+        self.mixture_weights = mixture_weights
         self.current: str | None = None
 
     def _on_training_start(self) -> None:
@@ -134,7 +136,8 @@ class OpponentCurriculum(BaseCallback):
                 wanted = name
         if wanted is not None and wanted != self.current:
             for game in self.games:
-                game.opponent = make_opponent(wanted, 1, seed=0)
+                game.opponent = make_opponent(wanted, 1, seed=0,
+                                              mixture_weights=self.mixture_weights)
             self.current = wanted
         return True
 
@@ -286,7 +289,8 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
     try:
         callbacks: list[BaseCallback] = [log]
         if config.opponent_curriculum:
-            callbacks.insert(0, OpponentCurriculum(timers, config.opponent_curriculum))
+            callbacks.insert(0, OpponentCurriculum(timers, config.opponent_curriculum,
+                                                   config.mixture_weights))
         model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks),
                     log_interval=None)
         if model.num_timesteps % config.checkpoint_every:
@@ -321,7 +325,8 @@ def train_run(config: RunConfig, paths: RunPaths, progress: Progress | None = No
 
 def _training_env(config: RunConfig) -> gym.Env:
     """One of the run's training envs, with its posture curriculum if it has one."""
-    env = make_env(config)
+    env = make_env(config, opponent=make_opponent(config.opponent, 1, seed=0,
+                                                  mixture_weights=config.mixture_weights))
     if config.posture_curriculum:
         env = PostureStages(env, config.posture_curriculum, config.envs)
     return env

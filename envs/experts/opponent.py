@@ -8,7 +8,8 @@ sensor frame of the opponent); a user callable receives that side's 14-dim obser
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -23,7 +24,8 @@ MIXTURE = "mixture"
 MIXTURE_MEMBERS: tuple[str, ...] = (
     "straight", "random", "pursuit", "evade", *EXPERT_LEVELS, "expert",
 )
-"""``mixture``: each round's opponent drawn uniformly from these, by the round's seed."""
+"""``mixture``: each round's opponent drawn from these, by the round's seed (uniformly
+unless `mixture_weights` says otherwise)."""
 EXPERT_NAMES: tuple[str, ...] = (
     "expert", "pursuit", "evade", "straight", "random", *EXPERT_LEVELS, MIXTURE,
 )
@@ -170,25 +172,51 @@ class ExpertOpponent:
         return self._out.copy()
 
 
+def mixture_weights(weights: Mapping[str, float] | None) -> np.ndarray:
+    """The draw weight of each of `MIXTURE_MEMBERS`, in their order: a member `weights`
+    does not name weighs 1, so ``{"straight": 3}`` draws `straight` in 3 rounds of 10."""
+    out = np.ones(len(MIXTURE_MEMBERS))
+    for name, weight in (weights or {}).items():
+        if name not in MIXTURE_MEMBERS:
+            raise ValueError(f"mixture_weights: unknown member {name!r}; allowed: "
+                             f"{', '.join(MIXTURE_MEMBERS)}")
+        if isinstance(weight, bool) or not isinstance(weight, int | float) \
+                or not math.isfinite(weight) or weight < 0:
+            raise ValueError(f"mixture_weights.{name}: expected a finite number >= 0, "
+                             f"got {weight!r}")
+        out[MIXTURE_MEMBERS.index(name)] = float(weight)
+    if out.sum() <= 0:
+        raise ValueError("mixture_weights: at least one member needs a weight above 0")
+    return out
+
+
 class MixtureOpponent:
     """Every round plays one of ``MIXTURE_MEMBERS``, drawn at its reset from the round's
-    seed (a training opponent that shows every kind of flight, weakest to strongest)."""
+    seed (a training opponent that shows every kind of flight, weakest to strongest);
+    `weights` as `mixture_weights` (None: uniform)."""
 
     def __init__(self, n_rounds: int = 1, seed: int = 0, tuning: ExpertTuning | None = None,
-                 stream: int = 0) -> None:
+                 stream: int = 0, weights: Mapping[str, float] | None = None) -> None:
         self.name = MIXTURE
         self.n_rounds = int(n_rounds)
         self.members = [ExpertOpponent(name, n_rounds, seed, tuning, stream)
                         for name in MIXTURE_MEMBERS]
         self.stream = int(stream)
+        share = mixture_weights(weights)
+        # Equal weights keep the uniform draw's own arithmetic, so its rounds stay the same.
+        self.bounds = None if np.all(share == share[0]) else np.cumsum(share) / share.sum()
         self.choice = np.zeros(self.n_rounds, dtype=np.int64)
         self._draw(np.arange(self.n_rounds), int(seed) + np.arange(self.n_rounds))
 
     def _draw(self, idx: np.ndarray, seeds: np.ndarray) -> None:
         states = stream_states(seeds, self.stream + _MIXTURE_STREAM)
+        last = len(self.members) - 1
         for k, i in enumerate(idx):
-            self.choice[i] = min(int(rng.next_uniform(states, k) * len(self.members)),
-                                 len(self.members) - 1)
+            u = rng.next_uniform(states, k)
+            if self.bounds is None:
+                self.choice[i] = min(int(u * len(self.members)), last)
+            else:
+                self.choice[i] = min(int(np.searchsorted(self.bounds, u, side="right")), last)
 
     def reset(
         self, mask: np.ndarray | None = None, seeds: int | Sequence[int] | None = None
@@ -245,14 +273,16 @@ def make_opponent(
     seed: int = 0,
     tuning: ExpertTuning | None = None,
     stream: int = 0,
+    mixture_weights: Mapping[str, float] | None = None,
 ) -> Opponent:
     """An expert by name (see `EXPERT_NAMES`), a wrapped callable, or an opponent as is.
 
     `stream` separates the random streams of two opponents built from the same seed (the
-    two sides of `bench play`); `tuning` replaces the experts' default weights.
+    two sides of `bench play`); `tuning` replaces the experts' default weights;
+    `mixture_weights` the ``mixture``'s draw weights (see `MixtureOpponent`).
     """
     if name_or_callable == MIXTURE:
-        return MixtureOpponent(n_rounds, seed, tuning, stream)
+        return MixtureOpponent(n_rounds, seed, tuning, stream, mixture_weights)
     if isinstance(name_or_callable, str):
         return ExpertOpponent(name_or_callable, n_rounds, seed, tuning, stream)
     if isinstance(name_or_callable, Opponent):

@@ -1024,3 +1024,49 @@ variants:
       exploration_fraction: 0.0125
       n_envs: 8
       aircraft.energy.enabled: true
+
+  # ---- round 28, fixed after round 27 and before it ran: `straight` drawn in 3 training
+  # rounds of 10 instead of 1 of 8 once the mixture starts (`mixture_weights: {straight: 3}`,
+  # every other member weight 1), on the `_600k` rows of DQN, Double DQN, Dueling DQN and
+  # LSTM-DQN (3 seeds each; LSTM-DQN-HER, which the head keeps from chasing `straight`
+  # whatever it meets (round 18), is left out for its cost). From fig9c every learner falls
+  # short of the done-when's 90 % against `straight` (at 600,000: 59-83 %, round 24's
+  # posture report), and from 9c randomized the long stern chase of a target that flies
+  # straight is met in one final-stage round in eight. The question: does meeting it more
+  # often teach it, and at what cost against the expert? One weight, chosen before any run,
+  # not tuned. Measured: the posture report against the bars
+  # (reports/ablations_postures_round_28.md, by the command in its header) beside round 24's,
+  # and the last fifth of fig9c's evaluations against the `_600k` rows (5 seeds), Welch:
+  # win % against `straight`, against the expert and win % all. Rule, fixed now: the weight
+  # joins the default reading if win % against `straight` rises with its interval above 0
+  # for at least two of the four algorithms and no algorithm's win % against the expert or
+  # win % all falls with its interval below 0; adopting it retrains the `large` profile, a
+  # later round's work. Until then the default mixture stays uniform. Reported in reading §9.
+  combined_postures_easy_first_n8_energy_600k_straight3:
+    description: combined_postures_easy_first_n8_energy_600k with `straight` drawn in 3 of 10 mixture rounds (weight 3, every other member 1)
+    algorithms: [dqn, ddqn, dueling_dqn]
+    compared_with: [combined_postures_easy_first_n8_energy_600k]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      mixture_weights: {straight: 3}
+      timesteps: 600000
+      exploration_fraction: 0.025
+      n_envs: 8
+      aircraft.energy.enabled: true
+  combined_postures_easy_first_n8_seq20_energy_600k_straight3:
+    description: combined_postures_easy_first_n8_seq20_energy_600k with `straight` drawn in 3 of 10 mixture rounds (weight 3, every other member 1; LSTM-DQN)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_600k]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      mixture_weights: {straight: 3}
+      timesteps: 600000
+      exploration_fraction: 0.025
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
