@@ -137,7 +137,8 @@ def make_runs(root: Path) -> Path:
 def _fake_trajectories(monkeypatch: pytest.MonkeyPatch, calls: list) -> None:
     module = types.ModuleType("benchmark.reporting.trajectories")
 
-    def write_fig12(runs_root: Path, out: Path, reading: str = "paper") -> list[dict]:
+    def write_fig12(roots: list[Path], out: Path, reading: str = "paper") -> list[dict]:
+        runs_root = roots[0]
         calls.append((Path(runs_root), Path(out), reading))
         entries = []
         for scenario, letter in (("fig9a", "a"), ("fig9b", "b")):

@@ -175,3 +175,47 @@ def test_fig12_flies_the_runs_of_the_reading_asked_for(tmp_path: Path,
     assert [a.split("-")[0] for a in asked] == ["fig9a", "fig9b"] * 2
     assert all(re.fullmatch(rf"fig9[ab]{digest}", a) for a in asked[:2])
     assert asked[2:] == ["fig9a", "fig9b"]
+
+
+def test_fig12_finds_the_model_in_whichever_root_holds_it(runs_root: Path,
+                                                          tmp_path: Path) -> None:
+    """Results exported without models, then Fig. 12's model alone beside them: the figure
+    flies the checkpoint it flies from the runs root itself, and with several roots the
+    one whose model is on disk."""
+    from benchmark.experiments.export import export_checkpoints, export_run
+
+    results = tmp_path / "results"
+    for run in (RunPaths.of(runs_root, "fig10", "lstm_dqn_her", "fig9a", s) for s in (0, 1)):
+        export_run(run, results / run.root.relative_to(runs_root))
+    assert trajectories.fig12_choices(results) == []  # no model: nothing to fly
+    (choice,) = trajectories.fig12_choices(runs_root)
+    (from_both,) = trajectories.fig12_choices([results, runs_root])
+    assert from_both["checkpoint"] == choice["checkpoint"]
+    (copy,) = export_checkpoints(runs_root, results, [choice["checkpoint"]])
+    assert copy == results / choice["checkpoint"].relative_to(runs_root)
+    assert copy.read_bytes() == choice["checkpoint"].read_bytes()
+    (found,) = trajectories.fig12_choices(results)
+    assert found["checkpoint"] == copy and found["evaluation"] == choice["evaluation"]
+    assert [p.name for p in results.rglob("*.zip")] == [copy.name]  # that model alone
+    with pytest.raises(ValueError, match="not under the runs root"):
+        export_checkpoints(tmp_path / "elsewhere", results, [choice["checkpoint"]])
+
+
+def test_bench_export_fig12_models_copies_the_checkpoint_fig12_flies(runs_root: Path,
+                                                                    tmp_path: Path) -> None:
+    import shutil
+
+    from benchmark.cli import main
+
+    runs = tmp_path / "runs"
+    shutil.copytree(runs_root, runs)
+    for seed in (0, 1):  # finished, as `bench export` wants them
+        run = RunPaths.of(runs, "fig10", "lstm_dqn_her", "fig9a", seed)
+        write_json_atomic(run.train_done, {"wall_s": 1.0})
+        write_json_atomic(run.eval_done, {"evaluations": 2})
+    (choice,) = trajectories.fig12_choices(runs)
+    out = tmp_path / "exported"
+    assert main(["export", str(out), "--runs", str(runs), "--fig12-models"]) == 0
+    assert sorted(out.rglob("*.zip")) == [out / choice["checkpoint"].relative_to(runs)]
+    (again,) = trajectories.fig12_choices(out)
+    assert again["evaluation"] == choice["evaluation"]

@@ -61,6 +61,23 @@ def export_run(run: RunPaths, target: Path | str, models: bool = False) -> RunPa
     return out
 
 
+def export_checkpoints(root: Path | str, out: Path | str,
+                       checkpoints: Sequence[Path | str]) -> list[Path]:
+    """Copy these model files of runs under ``root`` to the same relative paths under
+    ``out`` (a run's results are :func:`export_run`'s); returns the copies."""
+    root, out = Path(root).resolve(), Path(out)
+    copies = []
+    for checkpoint in checkpoints:
+        source = Path(checkpoint).resolve()
+        try:
+            relative = source.relative_to(root)
+        except ValueError:
+            raise ValueError(f"checkpoint {checkpoint} is not under the runs root {root}") from None
+        _copy(source, out / relative)
+        copies.append(out / relative)
+    return copies
+
+
 def merged_manifest(committed: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     """One ``manifest.json`` for results exported on several days: the newest export's
     keys, the runs of both (the newest wins for a run in both), the union of their seeds
@@ -96,4 +113,5 @@ def export_runs(root: Path | str, out: Path | str, groups: Sequence[str] | None 
     return exported
 
 
-__all__ = ["RESULT_FILES", "export_run", "export_runs", "finished_runs", "merged_manifest"]
+__all__ = ["RESULT_FILES", "export_checkpoints", "export_run", "export_runs", "finished_runs",
+           "merged_manifest"]

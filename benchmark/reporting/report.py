@@ -254,7 +254,7 @@ def _link(path: Any, out: Path) -> str:
     return target.as_posix()
 
 
-def _fig12(runs_root: Path, out: Path, results: Results, reading: str) -> list[str]:
+def _fig12(roots: Sequence[Path], out: Path, results: Results, reading: str) -> list[str]:
     lines = ["### Fig. 12: trajectories of LSTM-DQN-HER (9a, 9b)", ""]
     her = results.runs[(results.runs["experiment"] == "fig10")
                        & (results.runs["algo"] == "lstm_dqn_her") & results.runs["trained"]]
@@ -264,7 +264,7 @@ def _fig12(runs_root: Path, out: Path, results: Results, reading: str) -> list[s
         write_fig12 = importlib.import_module("benchmark.reporting.trajectories").write_fig12
     except (ImportError, AttributeError) as error:
         return lines + [f"Not generated: {type(error).__name__}: {error}", ""]
-    entries = write_fig12(runs_root, out, reading)
+    entries = write_fig12(roots, out, reading)
     if not entries:
         return lines + ["Missing: no trajectory was written.", ""]
     for entry in entries:
@@ -272,7 +272,7 @@ def _fig12(runs_root: Path, out: Path, results: Results, reading: str) -> list[s
         lines.append(f"![Fig. 12 {entry['scenario']}]({figure})")
         lines.append("")
     rows = pd.DataFrame([{
-        "scenario": e["scenario"], "run": _relative(e["run"], runs_root),
+        "scenario": e["scenario"], "run": _relative(e["run"], roots),
         "checkpoint": Path(str(e["checkpoint"])).stem,
         "outcome": e["outcome"], "duration_s": float(e.get("duration_s") or math.nan),
         "wins_vs_expert": e["wins_vs_expert"],
@@ -281,12 +281,15 @@ def _fig12(runs_root: Path, out: Path, results: Results, reading: str) -> list[s
     return lines + [to_markdown(rows, digits=1)]
 
 
-def _relative(path: Any, root: Path) -> str:
-    """``path`` below ``root`` when it is (a run as ``fig10/lstm_dqn_her/fig9a/seed_0``)."""
-    try:
-        return Path(str(path)).resolve().relative_to(root.resolve()).as_posix()
-    except ValueError:
-        return str(path)
+def _relative(path: Any, roots: Sequence[Path]) -> str:
+    """``path`` below the first of ``roots`` that holds it (a run as
+    ``fig10/lstm_dqn_her/fig9a/seed_0``), else as it is."""
+    for root in roots:
+        try:
+            return Path(str(path)).resolve().relative_to(root.resolve()).as_posix()
+        except ValueError:
+            continue
+    return str(path)
 
 
 def _figure_line(path: Path | None, out: Path, caption: str, missing: str) -> list[str]:
@@ -301,8 +304,8 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
     """Write figures/, tables/ and REPORT.md under ``out``; returns REPORT.md's path.
 
     ``runs_root``: one runs root or several (runs trained here and results committed from
-    elsewhere, :func:`.results.load_results`); Fig. 12's trajectories replay checkpoints,
-    which only the first root is searched for. ``paper`` replaces
+    elsewhere, :func:`.results.load_results`); Fig. 12's trajectories replay the best
+    checkpoint whose model is on disk in any of them. ``paper`` replaces
     ``benchmark.experiments.configs.load_paper_results()`` when given. ``paper_runs``
     (default ``<out>/paper_runs``) holds the committed runs of the paper profile, which
     REPORT.md counts in a section of their own (:mod:`.paper_profile`). The figures and
@@ -310,7 +313,6 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
     a section puts every stored reading's win rates side by side.
     """
     roots, out = runs_roots(runs_root), Path(out)
-    runs_root = roots[0]
     figures, tables = out / "figures", out / "tables"
     everything = load_results(roots)
     reading = report_reading(everything, reading)
@@ -363,7 +365,7 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
                               f"no evaluated fig11 runs of {display_name(algo)}.")
     path = plot_fig11_overlay(results, figures / "fig11_overlay.png")
     lines += _figure_line(path, out, "Fig. 11 overlay", "no evaluated fig11 runs.")
-    lines += _fig12(runs_root, out, results, reading)
+    lines += _fig12(roots, out, results, reading)
 
     lines += ["## Tables", "", "### Final win rates (fraction of rounds won)", "",
               "[CSV](tables/win_rates.csv)", "", _or_missing(wins),

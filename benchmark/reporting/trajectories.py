@@ -28,7 +28,7 @@ from benchmark.experiments.configs import (
 )
 from benchmark.experiments.evaluation import selection_key
 from benchmark.experiments.runs import RunPaths, is_recurrent, load_model, make_env
-from benchmark.reporting.results import display_name
+from benchmark.reporting.results import display_name, runs_roots
 from envs.files import write_file_atomic
 from envs.layout import H, X, Y
 from envs.tacview import RoundRecord, write_acmi
@@ -178,30 +178,48 @@ def _fig12_runs(runs_root: Path, experiment: str, algo: str, scenario: str) -> l
     return [r for r in runs if r.config.is_file() and any(r.eval_dir.glob("step_*.json"))]
 
 
-def write_fig12(runs_root: Path | str, out: Path | str,
+def fig12_choices(runs_root: Path | str | Sequence[Path | str],
+                  reading: str = PAPER_READING) -> list[dict[str, Any]]:
+    """What Fig. 12 flies under ``reading``: per panel of ``fig12.yaml``'s ``uses`` that has
+    an evaluated checkpoint on disk, ``panel`` (its index), ``algo``, ``scenario``, ``run``,
+    ``checkpoint`` and ``evaluation`` (:func:`best_checkpoint` over the runs of every root,
+    so a model exported beside results committed elsewhere is found)."""
+    roots = runs_roots(runs_root)
+    fig12 = load_experiment(FIG12_EXPERIMENT)
+    assert isinstance(fig12, DerivedExperiment), "fig12.yaml draws on another experiment's runs"
+    source = fig12.uses
+    panels = [(algo, scenario) for algo in source.algorithms for scenario in source.scenarios]
+    chosen: list[dict[str, Any]] = []
+    for index, (algo, scenario) in enumerate(panels):
+        label = reading_label(reading, scenario)
+        runs = [run for root in roots
+                for run in _fig12_runs(root, source.experiment, algo, label)]
+        try:
+            run, checkpoint, evaluation = best_checkpoint(runs, "expert")
+        except ValueError:
+            continue
+        chosen.append({"panel": index, "algo": algo, "scenario": scenario, "run": run,
+                       "checkpoint": checkpoint, "evaluation": evaluation})
+    return chosen
+
+
+def write_fig12(runs_root: Path | str | Sequence[Path | str], out: Path | str,
                 reading: str = PAPER_READING) -> list[dict[str, Any]]:
     """Fig. 12a (fig9a) and 12b (fig9b): PNG and ACMI of the best agent's round among the
-    runs trained under ``reading`` (readings.yaml) and no other rule.
+    runs trained under ``reading`` (readings.yaml) and no other rule, in one runs root or
+    several (:func:`fig12_choices`).
 
     Panels follow ``fig12.yaml``'s ``uses``; a scenario without evaluated runs is skipped
     (nothing returned for it).
     """
 
-    fig12 = load_experiment(FIG12_EXPERIMENT)
-    assert isinstance(fig12, DerivedExperiment), "fig12.yaml draws on another experiment's runs"
-    source = fig12.uses
-    panels = [(algo, scenario) for algo in source.algorithms for scenario in source.scenarios]
     out = Path(out)
     written: list[dict[str, Any]] = []
-    for index, (algo, scenario) in enumerate(panels):
-        figure_name = f"fig12{chr(ord('a') + index)}"
-        name = display_name(algo)
-        runs = _fig12_runs(Path(runs_root), source.experiment, algo,
-                           reading_label(reading, scenario))
-        try:
-            run, checkpoint, evaluation = best_checkpoint(runs, "expert")
-        except ValueError:
-            continue
+    for choice in fig12_choices(runs_root, reading):
+        figure_name = f"fig12{chr(ord('a') + choice['panel'])}"
+        name = display_name(choice["algo"])
+        scenario = choice["scenario"]
+        run, checkpoint, evaluation = choice["run"], choice["checkpoint"], choice["evaluation"]
         record, info = play_recorded_round(run, checkpoint, "expert", seed=0)
         outcome = str(info["outcome"])
         duration = float(record.times[-1])
