@@ -1028,8 +1028,10 @@ variants:
   # ---- round 28, fixed after round 27 and before it ran: `straight` drawn in 3 training
   # rounds of 10 instead of 1 of 8 once the mixture starts (`mixture_weights: {straight: 3}`,
   # every other member weight 1), on the `_600k` rows of DQN, Double DQN, Dueling DQN and
-  # LSTM-DQN (3 seeds each; LSTM-DQN-HER, which the head keeps from chasing `straight`
-  # whatever it meets (round 18), is left out for its cost). From fig9c every learner falls
+  # LSTM-DQN (3 seeds each). LSTM-DQN-HER, which the head keeps from chasing `straight`
+  # whatever it meets (round 18), was left out for its cost, then added (3 seeds, run after
+  # the others, before any of their results was read) as a test of that prediction: it
+  # counts in no rule below. From fig9c every learner falls
   # short of the done-when's 90 % against `straight` (at 600,000: 59-83 %, round 24's
   # posture report), and from 9c randomized the long stern chase of a target that flies
   # straight is met in one final-stage round in eight. The question: does meeting it more
@@ -1056,8 +1058,8 @@ variants:
       n_envs: 8
       aircraft.energy.enabled: true
   combined_postures_easy_first_n8_seq20_energy_600k_straight3:
-    description: combined_postures_easy_first_n8_seq20_energy_600k with `straight` drawn in 3 of 10 mixture rounds (weight 3, every other member 1; LSTM-DQN)
-    algorithms: [lstm_dqn]
+    description: combined_postures_easy_first_n8_seq20_energy_600k with `straight` drawn in 3 of 10 mixture rounds (weight 3, every other member 1; LSTM-DQN, LSTM-DQN-HER)
+    algorithms: [lstm_dqn, lstm_dqn_her]
     compared_with: [combined_postures_easy_first_n8_seq20_energy_600k]
     set:
       <<: *combined
