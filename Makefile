@@ -108,6 +108,9 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_25.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_energy_1200k \
 		ablations.combined_postures_easy_first_n8_seq20_energy_1200k
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_28.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_energy_600k_straight3 \
+		ablations.combined_postures_easy_first_n8_seq20_energy_600k_straight3
 	$(VENV)/bin/bench probe goals --runs runs --markdown reports/ablations_goal_probe.md \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_k1 \
