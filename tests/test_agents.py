@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import torch as th
 
 from benchmark.cli import main
 from benchmark.experiments.configs import (
@@ -525,3 +526,45 @@ def test_runs_report_scores_the_final_checkpoints_from_every_posture(
     assert main(["play", "--runs-report", str(report), "--runs", str(root),
                  "--groups", "nonesuch"]) == 2
     assert "no finished run of nonesuch" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_a_checkpoint_can_act_with_its_target_network(algo: str,
+                                                      runs: dict[str, RunPaths]) -> None:
+    """``network="target"``: the online weights replaced by the target's, nothing else."""
+    run = runs[algo]
+    online = load_model(run, run.checkpoint(STEPS))
+    target = load_model(run, run.checkpoint(STEPS), network="target")
+    stored = online.policy.q_net_target.state_dict()
+    acting = target.policy.q_net.state_dict()
+    assert acting.keys() == stored.keys()
+    assert all(th.equal(acting[k], stored[k]) for k in stored)
+    trained = online.policy.q_net.state_dict()
+    assert any(not th.equal(trained[k], stored[k]) for k in stored)  # the two differ
+    with pytest.raises(ValueError, match="network 'average'; allowed: online, target"):
+        load_model(run, run.checkpoint(STEPS), network="average")
+
+
+def test_runs_report_acting_with_the_target_network_keeps_its_own_scores(
+        runs: dict[str, RunPaths], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from benchmark.matches import run_postures
+
+    run = runs["dqn"]
+    copy = tmp_path / "runs" / run.root.relative_to(run.root.parents[3])
+    shutil.copytree(run.root, copy, ignore=shutil.ignore_patterns("postures"))
+    root, group = tmp_path / "runs", copy.parts[-4]
+    reports = {}
+    for network in ("online", "target"):
+        report = tmp_path / f"{network}.md"
+        flags = ["--act-with", network] if network == "target" else []
+        assert main(["play", "--runs-report", str(report), "--runs", str(root),
+                     "--groups", group, "--rounds", "2", *flags]) == 0
+        capsys.readouterr()
+        reports[network] = report.read_text()
+    assert "--act-with target`" in reports["target"] and "target network" in reports["target"]
+    assert "--act-with" not in reports["online"] and "target network" not in reports["online"]
+    kept = read_json(copy / "postures" / f"step_{STEPS:07d}.json")
+    keys = [run_postures.match_key("fig9c", False, "straight", 2, 0, network)
+            for network in ("online", "target")]
+    assert keys[0] != keys[1] and set(keys) <= set(kept)
+    assert len(kept) == 2 * 3 * len(run_postures.RUN_OPPONENTS)  # each network's own

@@ -16,6 +16,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from benchmark.experiments.runs import ACTING_NETWORKS
 from benchmark.matches.agent_postures import AGENT_OPPONENTS, build_agent_postures_report
 from benchmark.matches.play import (
     AGENT_PREFIX,
@@ -128,6 +129,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--groups", nargs="+", default=None, metavar="GROUP",
                         help="run groups for --runs-report: directories under --runs "
                              "(fig11, ablations.combined, ...)")
+    parser.add_argument("--act-with", choices=ACTING_NETWORKS, default="online",
+                        help="for --runs-report: the Q-network each checkpoint acts with, "
+                             "the online one (default, as SB3 predicts) or its target "
+                             "network (SB3's Polyak average of it)")
 
 
 def _write_report(flag: str, path: str, build: Callable[[], str]) -> int:
@@ -177,11 +182,13 @@ def run(args: argparse.Namespace) -> int:
         _one_torch_thread()
         command = (f"bench play --runs-report {args.runs_report} --runs {args.runs} --groups "
                    f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}"
-                   + " --perturbed" * args.perturbed)
+                   + " --perturbed" * args.perturbed
+                   + (f" --act-with {args.act_with}" if args.act_with != "online" else ""))
         return _write_report("--runs-report", args.runs_report,
                              lambda: build_runs_postures_report(args.runs, args.groups, command,
                                                                 args.rounds, args.seed,
-                                                                with_perturbed=args.perturbed))
+                                                                with_perturbed=args.perturbed,
+                                                                network=args.act_with))
     for flag, wanted, value in (("--acmi-round", args.acmi, args.acmi_round),
                                 ("--trace-round", args.trace, args.trace_round)):
         if wanted and not 0 <= value < args.rounds:

@@ -165,9 +165,18 @@ def run_of_checkpoint(path: Path | str) -> RunPaths:
     return RunPaths(Path(path).resolve().parent.parent)
 
 
-def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str = "cpu") -> Any:
-    """The SB3 model stored in ``checkpoint`` of ``run``, ready for ``predict``."""
+ACTING_NETWORKS: tuple[str, ...] = ("online", "target")
+"""Which of a checkpoint's Q-networks acts: ``online`` (the one trained, as SB3 predicts)
+or ``target`` (SB3's Polyak average of it, ``tau`` per env step)."""
 
+
+def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str = "cpu",
+               network: str = "online") -> Any:
+    """The SB3 model stored in ``checkpoint`` of ``run``, ready for ``predict``; with
+    ``network="target"`` it acts with its target network's weights (see `ACTING_NETWORKS`)."""
+
+    if network not in ACTING_NETWORKS:
+        raise ValueError(f"network {network!r}; allowed: {', '.join(ACTING_NETWORKS)}")
     paths = run if isinstance(run, RunPaths) else RunPaths(Path(run))
     config = paths.load_config()
     cls = algos.ALGOS[config.algo].algorithm_class(config.minimax)
@@ -175,7 +184,10 @@ def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str =
         # A model trained with n-step returns stores SB3's n-step buffer class, and SB3 warns on
         # loading it that n_steps "is ignored": it is not, the class is the n-step one.
         warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored")
-        return cls.load(str(checkpoint), device=device)
+        model = cls.load(str(checkpoint), device=device)
+    if network == "target":
+        model.policy.q_net.load_state_dict(model.policy.q_net_target.state_dict())
+    return model
 
 
 def game_arguments(config: RunConfig, fixed_posture: bool = False) -> dict[str, Any]:

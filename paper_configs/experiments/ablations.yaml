@@ -1072,3 +1072,21 @@ variants:
       sequence_length: 20
       train_freq: 25
       aircraft.energy.enabled: true
+
+  # ---- round 29, fixed with round 28 and before any of its results was read; evaluation
+  # only, no variant of its own. Against `straight` a checkpoint wins all or nothing, and
+  # the 9c shortfall at 1,200,000 decisions is the checkpoints that lose every round (3-10
+  # of 36 per algorithm, reading §9). SB3's target network is a Polyak average of the online
+  # one (tau 0.005 per env step: a time constant of 200 env steps, 1,600 decisions at 8
+  # envs); if the flips are the online network's noise, acting with the average should
+  # flip less. Played: the posture report of every run whose final checkpoints are on disk
+  # (round 28's runs and the `_1200k` Dueling DQN and LSTM-DQN-HER runs) with
+  # `bench play --runs-report ... --act-with target`, beside the same checkpoints acting
+  # with the online network (reports/ablations_postures_round_28.md, _26.md, _27.md):
+  # reports/ablations_postures_round_29.md. Measured: per run, target minus online, win %
+  # against `straight`, `random` and the expert from 9a, 9b and 9c; Student-t 95 % intervals
+  # over the runs. Rule, fixed now: the target network becomes the acting network of every
+  # evaluation (a later round re-evaluates the committed runs) if, pooled over the 15
+  # feed-forward and LSTM-DQN runs, win % against `straight` from 9c rises with its interval
+  # above 0 and no cell's pooled interval lies below 0. LSTM-DQN-HER's 6 runs are reported
+  # apart and count in no rule. Reported in reading §9.
