@@ -563,6 +563,17 @@ def test_runs_report_acting_with_the_target_network_keeps_its_own_scores(
         reports[network] = report.read_text()
     assert "--act-with target`" in reports["target"] and "target network" in reports["target"]
     assert "--act-with" not in reports["online"] and "target network" not in reports["online"]
+    change = reports["target"].split("## Acting with the target network against the online one")
+    assert len(change) == 2 and "### 1 run without the minimax head" in change[1]
+
+    def cells(text: str) -> dict[str, list[str]]:
+        return {line.split(" | ")[0].strip("| "): line.strip("| ").split(" | ")[1:]
+                for line in text.splitlines() if line.startswith("| fig9")}
+
+    online, target, delta = cells(reports["online"]), cells(change[0]), cells(change[1])
+    for posture, row in delta.items():  # one run: each cell its own difference, in points
+        assert row == [f"{int(t) - int(o):+d}" for t, o in
+                       zip(target[posture][:3], online[posture][:3], strict=True)]
     kept = read_json(copy / "postures" / f"step_{STEPS:07d}.json")
     keys = [run_postures.match_key("fig9c", False, "straight", 2, 0, network)
             for network in ("online", "target")]

@@ -127,9 +127,15 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
         "(docs/reading.md, what 100 rounds from a fixed posture measure)."
         + postures_words(with_perturbed), "",
     ]
+    changes: dict[bool, list[dict[tuple[str, str], float]]] = {}
     for (group, algo, scenario), group_runs in by_group.items():
         scores = [score_run(run, opponents, rounds, seed, progress, with_perturbed, network)
                   for run in group_runs]
+        if network != "online":
+            for run, score in zip(group_runs, scores, strict=True):
+                online = score_run(run, opponents, rounds, seed, progress, with_perturbed)
+                changes.setdefault(run.load_config().minimax, []).append(
+                    {key: score[key]["win"] - online[key]["win"] for key in score})
         configs = [run.load_config() for run in group_runs]
         seeds = [config.seed for config in configs]
         reading = configs[0].reading or PAPER_READING
@@ -150,8 +156,38 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
             rows.append(row)
         lines += markdown_table(header, rows)
         lines += [""]
+    if changes:
+        lines += _network_change_tables(changes, network, opponents, with_perturbed)
     lines += [f"Total wall time {time.perf_counter() - started:.0f} s.", ""]
     return "\n".join(lines)
+
+
+def _network_change_tables(changes: dict[bool, list[dict[tuple[str, str], float]]],
+                           network: str, opponents: tuple[str, ...],
+                           with_perturbed: bool) -> list[str]:
+    """Win % acting with ``network`` minus win % acting with the online network, the same
+    checkpoints, paired per run and pooled over the report's runs, apart for the runs with
+    the minimax head (a joint-action game acts differently from one value per action)."""
+    lines = [f"## Acting with the {network} network against the online one", "",
+             f"Per run, its win % acting with the {network} network minus its win % acting "
+             "with the online network (the same checkpoints and rounds), in points; each cell "
+             "the mean over the runs with a Student-t 95 % interval.", ""]
+    header = ["posture", *(f"Δ win % vs {o}" for o in opponents)]
+    for minimax in sorted(changes):
+        runs = changes[minimax]
+        count = f"{len(runs)} run{'s' * (len(runs) != 1)}"
+        lines += [f"### {count} {'with' if minimax else 'without'} the minimax head", ""]
+        rows = []
+        for posture in (posture_label(p, moved) for p, moved in report_postures(with_perturbed)):
+            row: list[Any] = [posture]
+            for opponent in opponents:
+                mean, low, high = t_interval([run[(posture, opponent)] for run in runs])
+                row.append(f"{100 * mean:+.0f}" if low == high else
+                           f"{100 * mean:+.0f} [{100 * low:+.0f}, {100 * high:+.0f}]")
+            rows.append(row)
+        lines += markdown_table(header, rows)
+        lines += [""]
+    return lines
 
 
 __all__ = ["RUN_OPPONENTS", "build_runs_postures_report", "final_checkpoints", "match_key",
