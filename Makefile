@@ -111,6 +111,11 @@ ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_28.md --runs runs \
 		--groups ablations.combined_postures_easy_first_n8_energy_600k_straight3 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_600k_straight3
+	$(VENV)/bin/bench play --runs-report reports/ablations_postures_round_29.md --runs runs \
+		--groups ablations.combined_postures_easy_first_n8_energy_600k_straight3 \
+		ablations.combined_postures_easy_first_n8_seq20_energy_600k_straight3 \
+		ablations.combined_postures_easy_first_n8_energy_1200k \
+		ablations.combined_postures_easy_first_n8_seq20_energy_1200k --act-with target
 	$(VENV)/bin/bench probe goals --runs runs --markdown reports/ablations_goal_probe.md \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy \
 		ablations.combined_postures_easy_first_n8_seq20_energy_k1 \

@@ -68,6 +68,11 @@ default:
     # `straight` the expert stage costs DQN 45 [5, 85] and Double DQN 76 [29, 122] points
     # (Welch, unclipped); against the expert no algorithm moves (LSTM-DQN +8 [-6, +23],
     # LSTM-DQN-HER +1 [-2, +4]).
+    # Round 28 (`_600k_straight3`: `straight` in 3 of 10 mixture rounds, 3 seeds against the
+    # `_600k` rows' 5): win % against `straight` from fig9c +27 [-14, +68] DQN, +9 [-20, +38]
+    # Double DQN, +1 [-51, +53] Dueling DQN, +2 [-39, +44] LSTM-DQN; no interval lies above
+    # 0, so by the rule fixed with the round the mixture stays uniform (`mixture_weights`
+    # unset). Against the expert: -8 [-21, +5], +8 [-25, +41], -7 [-45, +31], -11 [-25, +2].
     opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
     posture_curriculum:
       - [0, {red.position_xyz_m: [0.0, 0.0, -6000.0], red.heading_deg: 0.0, blue.position_xyz_m: [800.0, 0.0, -6000.0], blue.heading_deg: 0.0, randomize: {enabled: true, position_m: 300.0, altitude_m: 100.0, heading_deg: 30.0, speed_mps: 30.0}}]
