@@ -130,7 +130,9 @@ def test_mixture_weights_reach_every_training_mixture_and_are_checked() -> None:
     curriculum.on_step()
     assert env.unwrapped.opponent.bounds[0] == pytest.approx(0.3)
     with pytest.raises(ConfigError, match="unknown member 'ace'; allowed: straight, random"):
-        ablation_run(None, mixture_weights={"ace": 2})
+        ablation_run(None, opponent="mixture", mixture_weights={"ace": 2})
+    with pytest.raises(ConfigError, match="mixture_weights: no training stage plays the mixture"):
+        ablation_run(None, mixture_weights={"straight": 3})  # the expert throughout
 
 
 def test_randomized_training_is_evaluated_from_the_fixed_posture() -> None:

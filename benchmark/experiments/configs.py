@@ -712,6 +712,12 @@ def _check_run(config: Mapping[str, Any]) -> None:
         if isinstance(start, bool) or not isinstance(start, int | float):
             raise ConfigError(f"learning_rate_final: needs a constant learning_rate to fall "
                               f"from, got learning_rate {start!r}")
+    if config.get("mixture_weights") is not None:
+        stages = [config["opponent"], *(stage[1] for stage in config.get("opponent_curriculum")
+                                        or [] if isinstance(stage, list | tuple))]
+        if "mixture" not in stages:
+            raise ConfigError(f"mixture_weights: no training stage plays the mixture (opponent "
+                              f"and opponent_curriculum: {', '.join(map(str, stages))})")
     try:
         _known(config["opponent"], EXPERT_NAMES, "opponent")
         Evaluation.model_validate(config["evaluation"])
