@@ -172,11 +172,10 @@ def _execute_pool(todo: list[PlannedRun], jobs: int, on_message: Any, on_finishe
     with context.Manager() as manager:
         messages = manager.Queue()
         pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, max_tasks_per_child=1)
+        futures: dict[Future, PlannedRun] = {}
         try:
-            futures: dict[Future, PlannedRun] = {
-                pool.submit(execute_run, run.config, str(run.paths.root), messages): run
-                for run in todo
-            }
+            for run in todo:
+                futures[pool.submit(execute_run, run.config, str(run.paths.root), messages)] = run
             pending = set(futures)
             while pending:
                 _drain(messages, on_message, timeout=0.2)
@@ -188,11 +187,28 @@ def _execute_pool(todo: list[PlannedRun], jobs: int, on_message: Any, on_finishe
         except BaseException:
             # Interrupted (Ctrl-C, SIGTERM): a run in flight starts over next time anyway, so
             # stop its worker now rather than wait for it or leave it writing on its own.
-            for process in list((getattr(pool, "_processes", None) or {}).values()):
-                process.terminate()
+            for future in futures:
+                future.cancel()  # the runs not yet handed to a worker
+            _terminate_workers(pool)
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _terminate_workers(pool: ProcessPoolExecutor, timeout_s: float = 30.0) -> None:
+    """Terminate the pool's workers until its management thread is done (it ends once it
+    finds the pool broken). With ``max_tasks_per_child`` that thread spawns a fresh worker
+    for each finished run and hands it the run already queued: one pass could miss it.
+    Python 3.11 has no public ``terminate_workers``, hence the private attributes."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            if process.is_alive():
+                process.terminate()
+        manager = getattr(pool, "_executor_manager_thread", None)
+        if manager is None or not manager.is_alive():
+            return
+        time.sleep(0.05)
 
 
 def _drain(messages: Any, on_message: Any, timeout: float) -> None:
