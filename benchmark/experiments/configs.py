@@ -32,7 +32,7 @@ from envs.config_files import (
 )
 from envs.config_files import read_yaml as _read_yaml
 from envs.experts import EXPERT_NAMES
-from envs.experts.opponent import mixture_weights
+from envs.experts.opponent import member_weights
 from envs.scenario import ScenarioError, apply_overrides, list_scenarios
 
 ALGORITHM_ORDER: tuple[str, ...] = ("dqn", "ddqn", "dueling_dqn", "lstm_dqn", "lstm_dqn_her")
@@ -353,13 +353,13 @@ class RunConfig(StrictModel):
     progress); None: ``learning_rate`` throughout."""
     mixture_weights: dict[str, float] | None = None
     """``{member: weight}``: how often the training ``mixture`` draws each of its members
-    (a member not named weighs 1, ``envs.experts.opponent.mixture_weights``); None: every
+    (a member not named weighs 1, ``envs.experts.opponent.member_weights``); None: every
     member equally. Evaluation plays each opponent by name and is not affected."""
 
     @field_validator("mixture_weights")
     @classmethod
     def _mixture(cls, value: dict[str, float] | None) -> dict[str, float] | None:
-        mixture_weights(value)
+        member_weights(value)
         return value
 
     @field_validator("posture_curriculum")

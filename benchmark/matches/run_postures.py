@@ -131,12 +131,12 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
     for (group, algo, scenario), group_runs in by_group.items():
         scores = [score_run(run, opponents, rounds, seed, progress, with_perturbed, network)
                   for run in group_runs]
-        if network != "online":
-            for run, score in zip(group_runs, scores, strict=True):
-                online = score_run(run, opponents, rounds, seed, progress, with_perturbed)
-                changes.setdefault(run.load_config().minimax, []).append(
-                    {key: score[key]["win"] - online[key]["win"] for key in score})
         configs = [run.load_config() for run in group_runs]
+        if network != "online":
+            for run, config, score in zip(group_runs, configs, scores, strict=True):
+                online = score_run(run, opponents, rounds, seed, progress, with_perturbed)
+                changes.setdefault(config.minimax, []).append(
+                    {key: score[key]["win"] - online[key]["win"] for key in score})
         seeds = [config.seed for config in configs]
         reading = configs[0].reading or PAPER_READING
         trained = (f" / trained from {scenario} ({reading} reading)"

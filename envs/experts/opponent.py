@@ -25,7 +25,7 @@ MIXTURE_MEMBERS: tuple[str, ...] = (
     "straight", "random", "pursuit", "evade", *EXPERT_LEVELS, "expert",
 )
 """``mixture``: each round's opponent drawn from these, by the round's seed (uniformly
-unless `mixture_weights` says otherwise)."""
+unless `member_weights` says otherwise)."""
 EXPERT_NAMES: tuple[str, ...] = (
     "expert", "pursuit", "evade", "straight", "random", *EXPERT_LEVELS, MIXTURE,
 )
@@ -172,7 +172,7 @@ class ExpertOpponent:
         return self._out.copy()
 
 
-def mixture_weights(weights: Mapping[str, float] | None) -> np.ndarray:
+def member_weights(weights: Mapping[str, float] | None) -> np.ndarray:
     """The draw weight of each of `MIXTURE_MEMBERS`, in their order: a member `weights`
     does not name weighs 1, so ``{"straight": 3}`` draws `straight` in 3 rounds of 10."""
     out = np.ones(len(MIXTURE_MEMBERS))
@@ -193,7 +193,7 @@ def mixture_weights(weights: Mapping[str, float] | None) -> np.ndarray:
 class MixtureOpponent:
     """Every round plays one of ``MIXTURE_MEMBERS``, drawn at its reset from the round's
     seed (a training opponent that shows every kind of flight, weakest to strongest);
-    `weights` as `mixture_weights` (None: uniform)."""
+    `weights` as `member_weights` (None: uniform)."""
 
     def __init__(self, n_rounds: int = 1, seed: int = 0, tuning: ExpertTuning | None = None,
                  stream: int = 0, weights: Mapping[str, float] | None = None) -> None:
@@ -202,7 +202,7 @@ class MixtureOpponent:
         self.members = [ExpertOpponent(name, n_rounds, seed, tuning, stream)
                         for name in MIXTURE_MEMBERS]
         self.stream = int(stream)
-        share = mixture_weights(weights)
+        share = member_weights(weights)
         # Equal weights keep the uniform draw's own arithmetic, so its rounds stay the same.
         self.bounds = None if np.all(share == share[0]) else np.cumsum(share) / share.sum()
         self.choice = np.zeros(self.n_rounds, dtype=np.int64)
