@@ -20,8 +20,22 @@ default:
   description: >-
     the ablations' reading: round 6 (combined_postures_easy_first_n8) for every algorithm,
     with round 8's recurrent update (20-decision sequences, a gradient step per 200 decisions)
-    and round 11's aircraft (lift limit and drag)
+    and round 11's aircraft (lift limit and drag); every checkpoint acts with its target
+    network (round 29)
   set:
+    # INTERPRETATION: a checkpoint acts with its target network (SB3's Polyak average of the
+    # online one, tau 0.005 per env step) wherever it plays: evaluation, posture reports,
+    # kept agents. The paper does not say which network plays; SB3 predicts with the online
+    # one. Round 29 (evaluation only: the final checkpoints of the `_energy_600k_straight3`,
+    # `_seq20_energy_600k_straight3` and `_energy_1200k` rows, 15 runs without the head,
+    # reports/ablations_postures_round_29.md): target minus online, win % against
+    # straight +8 [+3, +14], +9 [+3, +14], +11 [+3, +18] points from fig9a, 9b, 9c,
+    # against random +1 [+0, +1], +1 [+0, +2], +2 [+0, +4], against the expert
+    # +7 [+3, +10], +6 [+1, +10], +8 [+2, +14]; every interval lies above 0, so by the rule
+    # fixed with the round it acts. With the minimax head (6 LSTM-DQN-HER runs, the
+    # `_seq20_energy_1200k` row among them) nothing moves: -0 [-1, +1] to +3 [-5, +11].
+    # Training is the same either way.
+    evaluation.network: target
     # INTERPRETATION (SPEC §4): own attitude, the signed line of sight and the opponent's
     # velocity in own axes. The 14 unsigned values cannot tell a target on the left from one
     # on the right. Row `combined_without_egocentric`: -12 [-36, +12] points of win % all.

@@ -579,3 +579,61 @@ def test_runs_report_acting_with_the_target_network_keeps_its_own_scores(
             for network in ("online", "target")]
     assert keys[0] != keys[1] and set(keys) <= set(kept)
     assert len(kept) == 2 * 3 * len(run_postures.RUN_OPPONENTS)  # each network's own
+
+
+def _as_target_run(run: RunPaths, where: Path) -> RunPaths:
+    """A copy of ``run`` whose config says its evaluation acts with the target network (the
+    training is the same either way: the key only decides which network plays)."""
+    copy = RunPaths(where / run.root.relative_to(run.root.parents[3]))
+    shutil.copytree(run.root, copy.root, ignore=shutil.ignore_patterns("postures"))
+    config = read_json(copy.config)
+    config["evaluation"]["network"] = "target"
+    copy.config.write_text(json.dumps(config))
+    return copy
+
+
+def test_a_run_evaluated_with_its_target_network_acts_with_it_everywhere(
+        runs: dict[str, RunPaths], tmp_path: Path) -> None:
+    """``evaluation.network: target``: evaluation, kept agents and posture scores all play the
+    target network; a stored online evaluation of the run does not count and is replaced."""
+    from benchmark.experiments.evaluation import evaluate_model
+    from benchmark.matches import run_postures
+
+    original = runs["dqn"]
+    run = _as_target_run(original, tmp_path / "runs")
+    assert run.load_config().evaluation.acting_network == "target"
+    assert "network" not in read_json(original.config)["evaluation"]  # unset: not stored
+    stored = load_model(run, run.checkpoint(STEPS)).policy.q_net_target.state_dict()
+    acting = load_model(run, run.checkpoint(STEPS)).policy.q_net.state_dict()
+    assert all(th.equal(acting[k], stored[k]) for k in stored)
+
+    online_record = read_json(original.evaluation(STEPS))  # evaluated online, 2 rounds
+    assert "network" not in online_record and run.evaluation(STEPS).is_file()
+    records = evaluate_run(run, ["straight"], rounds=2)
+    assert [r["network"] for r in records] == ["target", "target"]
+    expected = evaluate_model(load_model(original, original.checkpoint(STEPS), network="target"),
+                              original.load_config(), ["straight"], 2, 0)
+    assert read_json(run.evaluation(STEPS))["opponents"] == expected
+    assert evaluate_run(run, ["straight"], rounds=2) == records  # now kept: nothing replayed
+
+    agent_dir = export_agent(run, STEPS, tmp_path / "agent")
+    assert read_json(agent_dir / "agent.json")["network"] == "target"
+    kept = load_agent(agent_dir).model.policy.q_net.state_dict()
+    assert all(th.equal(kept[k], stored[k]) for k in stored)
+    assert read_json(export_agent(original, STEPS, tmp_path / "online") / "agent.json")[
+        "network"] == "online"
+
+    run_postures.score_run(run, ("straight",), 2, 0, progress=False)
+    keys = set(read_json(run.root / "postures" / f"step_{STEPS:07d}.json"))
+    assert keys and all(key.endswith(", target network") for key in keys)
+
+
+def test_the_default_reading_evaluates_with_the_target_network() -> None:
+    """Round 29's choice is the default reading's; the paper-literal reading stays online."""
+    experiment = load_experiment("fig11")
+    assert isinstance(experiment, Experiment)
+    for reading, network in (("default", "target"), (PAPER_READING, None)):
+        config = resolve_run(experiment, "dqn", "fig9c", 0, "smoke", load_profile("smoke"),
+                             load_hyperparams(), reading=reading)
+        assert config.evaluation.network == network
+        assert ("network" in config.as_json()["evaluation"]) == (network is not None)

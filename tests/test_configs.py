@@ -171,7 +171,7 @@ def test_unknown_key_names_file_field_and_allowed(tmp_path: Path) -> None:
         load_experiment(path)
     message = str(error.value)
     assert str(path) in message and "evaluation.round" in message
-    assert "allowed here: opponents, rounds, seed" in message
+    assert "allowed here: network, opponents, rounds, seed" in message
 
 
 def test_wrong_type_and_bad_values(tmp_path: Path) -> None:

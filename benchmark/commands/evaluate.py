@@ -138,7 +138,8 @@ def run(args: argparse.Namespace) -> int:
     played_in = records[0].get("scenario", config.scenario) if records else ""
     title = (f"{config.algo} {config.scenario} seed {config.seed}"
              f"{f' in {played_in}' if game is not None else ''}: "
-             f"{rounds} rounds per opponent, seed {seed}")
+             f"{rounds} rounds per opponent, seed {seed}"
+             f"{', target network' if config.evaluation.acting_network == 'target' else ''}")
     if args.json == "-":
         print(json.dumps(records, indent=2))
     else:

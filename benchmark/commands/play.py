@@ -129,10 +129,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--groups", nargs="+", default=None, metavar="GROUP",
                         help="run groups for --runs-report: directories under --runs "
                              "(fig11, ablations.combined, ...)")
-    parser.add_argument("--act-with", choices=ACTING_NETWORKS, default="online",
+    parser.add_argument("--act-with", choices=ACTING_NETWORKS, default=None,
                         help="for --runs-report: the Q-network each checkpoint acts with, "
-                             "the online one (default, as SB3 predicts) or its target "
-                             "network (SB3's Polyak average of it)")
+                             "the online one (as SB3 predicts) or its target network (SB3's "
+                             "Polyak average of it), with a table of its change against the "
+                             "online one (default: the one each run's evaluation acts with, "
+                             "evaluation.network)")
 
 
 def _write_report(flag: str, path: str, build: Callable[[], str]) -> int:
@@ -183,7 +185,7 @@ def run(args: argparse.Namespace) -> int:
         command = (f"bench play --runs-report {args.runs_report} --runs {args.runs} --groups "
                    f"{' '.join(args.groups)} --rounds {args.rounds} --seed {args.seed}"
                    + " --perturbed" * args.perturbed
-                   + (f" --act-with {args.act_with}" if args.act_with != "online" else ""))
+                   + (f" --act-with {args.act_with}" if args.act_with else ""))
         return _write_report("--runs-report", args.runs_report,
                              lambda: build_runs_postures_report(args.runs, args.groups, command,
                                                                 args.rounds, args.seed,

@@ -42,7 +42,7 @@ RUN_KEYS: tuple[str, ...] = (
     "timesteps", "checkpoint_every", "minimax", "opponent", "opponent_curriculum",
     "posture_curriculum", "keep_checkpoints", "n_envs", "learning_rate_final",
     "mixture_weights", "exploration_max_decisions", "evaluation.opponents", "evaluation.rounds",
-    "evaluation.seed",
+    "evaluation.seed", "evaluation.network",
 )
 
 
@@ -86,6 +86,15 @@ class Evaluation(StrictModel):
     opponents: list[str]
     rounds: int = Field(gt=0)
     seed: int = Field(ge=0)
+    network: Literal["online", "target"] | None = None
+    """The Q-network a checkpoint acts with wherever it plays (evaluation, posture reports,
+    kept agents): ``target`` is SB3's Polyak average of the online one; None: ``online``,
+    as SB3 predicts and as every run stored before the key existed was evaluated."""
+
+    @property
+    def acting_network(self) -> str:
+        """``network``, ``online`` when unset."""
+        return self.network or "online"
 
     @field_validator("opponents")
     @classmethod
@@ -384,6 +393,8 @@ class RunConfig(StrictModel):
         """The config as ``config.json`` stores it (keys that are unset are left out, so
         configs stored before they existed compare equal)."""
         data = self.model_dump(mode="json")
+        if data["evaluation"]["network"] is None:
+            del data["evaluation"]["network"]
         for key in ("game", "variant", "reading", "opponent_curriculum", "posture_curriculum",
                     "keep_checkpoints", "n_envs", "learning_rate_final", "mixture_weights"):
             if data[key] is None:
@@ -624,6 +635,7 @@ def resolve_run(
             "opponents": list(experiment.evaluation.opponents),
             "rounds": profile.evaluation_rounds or experiment.evaluation.rounds,
             "seed": experiment.evaluation.seed,
+            "network": experiment.evaluation.network,
         },
     }
     if profile.keep_checkpoints != "all":

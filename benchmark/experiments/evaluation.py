@@ -177,11 +177,12 @@ def evaluation_settings(
     return chosen, n, s
 
 
-def _load(run: RunPaths, checkpoint: Path) -> Any:
-    """The checkpoint's model, with torch left at the thread count configured before."""
+def _load(run: RunPaths, checkpoint: Path, network: str) -> Any:
+    """The checkpoint's model acting with ``network``, with torch left at the thread count
+    configured before."""
 
     threads = torch.get_num_threads()
-    model = load_model(run, checkpoint)
+    model = load_model(run, checkpoint, network=network)
     if torch.get_num_threads() != threads:
         torch.set_num_threads(threads)
     return model
@@ -202,12 +203,17 @@ def other_game(config: RunConfig, overrides: Sequence[str]) -> dict[str, Any] | 
 def evaluate_checkpoint(
     run: RunPaths, checkpoint: Path | str, opponents: Sequence[str] | str | None = None,
     rounds: int | None = None, seed: int | None = None, game: dict[str, Any] | None = None,
+    network: str | None = None,
 ) -> dict[str, Any]:
     """The evaluation record of one checkpoint (not written; see :func:`evaluate_run`).
 
     ``game`` (a run config's ``game`` section) plays it under other rules than the run's
-    own; the record then names that game's label under ``scenario``."""
+    own; the record then names that game's label under ``scenario``. ``network`` (None:
+    the run's ``evaluation.network``) is the Q-network that acts; a record of the target
+    network says so under ``network`` (one of the online network, as every record stored
+    before the choice existed, does not)."""
     config = run.load_config()
+    network = network or config.evaluation.acting_network
     if game is not None:
 
         config = config.model_copy(update={"game": game,
@@ -217,7 +223,7 @@ def evaluate_checkpoint(
     timesteps = checkpoint_timesteps(path)
     meta = run.checkpoint_meta(timesteps)
     episodes = int(read_json(meta)["episodes"]) if meta.exists() else None
-    model = _load(run, path)
+    model = _load(run, path, network)
     record = {
         "checkpoint": step_name(timesteps),
         "timesteps": timesteps,
@@ -225,6 +231,7 @@ def evaluate_checkpoint(
         "rounds": n,
         "seed": s,
         "opponents": evaluate_model(model, config, chosen, n, s),
+        **({} if network == "online" else {"network": network}),
     }
     return record if game is None else {**record, "scenario": config.scenario}
 
@@ -244,8 +251,9 @@ def evaluate_run(
 ) -> list[dict[str, Any]]:
     """Evaluate every checkpoint of ``run`` that has no ``eval/step_K.json`` for these settings.
 
-    A stored result made with other opponents, rounds or seed does not count: it is
-    evaluated again and replaced, so ``eval/`` never mixes settings between checkpoints.
+    A stored result made with other opponents, rounds, seed or acting network (the run's
+    ``evaluation.network``) does not count: it is evaluated again and replaced, so
+    ``eval/`` never mixes settings between checkpoints.
 
     Each result is written atomically as soon as it is done, so a kill loses at most the
     checkpoint in hand. Returns the records of every checkpoint in step order (the stored
@@ -256,12 +264,13 @@ def evaluate_run(
     started = time.perf_counter()
     config = run.load_config()
     chosen, n, s = evaluation_settings(config, opponents, rounds, seed)
+    network = config.evaluation.acting_network
     checkpoints = run.checkpoints()
     if run.eval_dir.is_dir():  # checkpoints pruned after their evaluation count as done
         on_disk = {step for step, _ in checkpoints}
         for path in sorted(run.eval_dir.glob("step_*.json")):
             step = checkpoint_timesteps(path)
-            if step not in on_disk and _same_settings(read_json(path), chosen, n, s):
+            if step not in on_disk and _same_settings(read_json(path), chosen, n, s, network):
                 checkpoints.append((step, None))
         checkpoints.sort(key=lambda item: item[0])
     records: list[dict[str, Any]] = []
@@ -271,7 +280,8 @@ def evaluate_run(
     for done, (timesteps, path) in enumerate(checkpoints, start=1):
         target = run.evaluation(timesteps)
         stored = read_json(target) if target.exists() else None
-        if stored is not None and (path is None or _same_settings(stored, chosen, n, s)):
+        if stored is not None and (path is None
+                                   or _same_settings(stored, chosen, n, s, network)):
             records.append(stored)
         else:
             record = evaluate_checkpoint(run, path, chosen, n, s)
@@ -288,8 +298,10 @@ def evaluate_run(
     return records
 
 
-def _same_settings(record: dict[str, Any], opponents: list[str], rounds: int, seed: int) -> bool:
+def _same_settings(record: dict[str, Any], opponents: list[str], rounds: int, seed: int,
+                   network: str) -> bool:
     return (list(record.get("opponents", {})) == list(opponents)
-            and record.get("rounds") == rounds and record.get("seed") == seed)
+            and record.get("rounds") == rounds and record.get("seed") == seed
+            and record.get("network", "online") == network)
 
 

@@ -171,14 +171,17 @@ or ``target`` (SB3's Polyak average of it, ``tau`` per env step)."""
 
 
 def load_model(run: RunPaths | Path | str, checkpoint: Path | str, device: str = "cpu",
-               network: str = "online") -> Any:
+               network: str | None = None) -> Any:
     """The SB3 model stored in ``checkpoint`` of ``run``, ready for ``predict``; with
-    ``network="target"`` it acts with its target network's weights (see `ACTING_NETWORKS`)."""
+    ``network="target"`` it acts with its target network's weights (see `ACTING_NETWORKS`).
+    None: the network the run's evaluation acts with (``evaluation.network``), so a
+    checkpoint plays everywhere as its evaluation scored it."""
 
-    if network not in ACTING_NETWORKS:
-        raise ValueError(f"network {network!r}; allowed: {', '.join(ACTING_NETWORKS)}")
     paths = run if isinstance(run, RunPaths) else RunPaths(Path(run))
     config = paths.load_config()
+    network = network or config.evaluation.acting_network
+    if network not in ACTING_NETWORKS:
+        raise ValueError(f"network {network!r}; allowed: {', '.join(ACTING_NETWORKS)}")
     cls = algos.ALGOS[config.algo].algorithm_class(config.minimax)
     with warnings.catch_warnings():
         # A model trained with n-step returns stores SB3's n-step buffer class, and SB3 warns on

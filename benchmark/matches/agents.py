@@ -7,6 +7,7 @@ directory* is that policy and just enough to play it again::
     model.zip     the checkpoint (``<run>/checkpoints/step_K.zip``, copied)
     config.json   the run's config: algo, minimax, env_id and every game rule ("game")
     agent.json    what it is: algo, experiment, scenario label, seed, timesteps, the
+                  Q-network it acts with (its run's ``evaluation.network``), the
                   checkpoint's stored evaluation (``<run>/eval/step_K.json``) if any
 
 ``load_agent(path)`` gives an :class:`Agent`: ``predict`` as the SB3 model, and
@@ -83,6 +84,7 @@ def export_agent(run: RunPaths, timesteps: int, out_dir: Path | str) -> Path:
         "scenario": config.scenario,
         "seed": config.seed,
         "timesteps": int(timesteps),
+        "network": config.evaluation.acting_network,  # the Q-network it acts with
         "episodes": read_json(meta).get("episodes") if meta.is_file() else None,
         "source": {"run": "/".join(run.root.resolve().parts[-4:]),
                    "checkpoint": str(checkpoint.relative_to(run.root))},
