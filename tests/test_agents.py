@@ -624,8 +624,19 @@ def test_a_run_evaluated_with_its_target_network_acts_with_it_everywhere(
         "network"] == "online"
 
     run_postures.score_run(run, ("straight",), 2, 0, progress=False)
-    keys = set(read_json(run.root / "postures" / f"step_{STEPS:07d}.json"))
+    kept_path = run.root / "postures" / f"step_{STEPS:07d}.json"
+    keys = set(read_json(kept_path))
     assert keys and all(key.endswith(", target network") for key in keys)
+    root, group = tmp_path / "runs", run.root.parts[-4]
+    own = run_postures.build_runs_postures_report(root, [group], "cmd", 2, 0, ("straight",),
+                                                  progress=False)
+    assert "acting with its target network" in own and "against the online one" not in own
+    assert set(read_json(kept_path)) == keys  # its own network's scores: nothing replayed
+    paired = run_postures.build_runs_postures_report(root, [group], "cmd", 2, 0, ("straight",),
+                                                     progress=False, network="target")
+    assert "## Acting with the target network against the online one" in paired
+    online = set(read_json(kept_path)) - keys  # the change is against the online network
+    assert online and not any(key.endswith("network") for key in online)
 
 
 def test_the_default_reading_evaluates_with_the_target_network() -> None:

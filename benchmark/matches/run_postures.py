@@ -136,7 +136,8 @@ def build_runs_postures_report(runs_root: Path | str, groups: list[str], command
         configs = [run.load_config() for run in group_runs]
         if network is not None and network != "online":
             for run, config, score in zip(group_runs, configs, scores, strict=True):
-                online = score_run(run, opponents, rounds, seed, progress, with_perturbed)
+                online = score_run(run, opponents, rounds, seed, progress, with_perturbed,
+                                   "online")
                 changes.setdefault(config.minimax, []).append(
                     {key: score[key]["win"] - online[key]["win"] for key in score})
         seeds = [config.seed for config in configs]
