@@ -355,8 +355,8 @@ def test_bench_report_keeps_the_best_evaluated_checkpoint(runs: dict[str, RunPat
             {"timesteps": step, "episodes": 1, "rounds": 100,
              "opponents": {"expert": score, "straight": {**score, "wins": 0}}}))
     kept_table = keep_agents(load_results(root), tmp_path / "agents")
-    assert kept_table[["agent", "decisions", "win vs expert"]].values.tolist() == [
-        ["fig11/dqn", 150, 0.3]]
+    assert kept_table[["agent", "decisions", "acting network", "win vs expert"]
+                      ].values.tolist() == [["fig11/dqn", 150, "online", 0.3]]
     agent = load_agent(tmp_path / "agents" / "fig11" / "dqn")
     assert agent.info["timesteps"] == 150
     assert "fig11/dqn" in (tmp_path / "agents" / "README.md").read_text()

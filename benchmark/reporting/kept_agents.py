@@ -23,7 +23,8 @@ from envs.files import write_atomic
 
 SELECTION_OPPONENT = "expert"
 AGENT_COLUMNS: tuple[str, ...] = ("agent", "algo", "scenario", "seed", "decisions",
-                                  "win vs expert", "mean win, every opponent", "size (kB)")
+                                  "acting network", "win vs expert",
+                                  "mean win, every opponent", "size (kB)")
 
 
 def ranked_checkpoints(results: Results) -> pd.DataFrame:
@@ -116,6 +117,7 @@ def agents_index(out: Path | str) -> pd.DataFrame:
         rows.append({"agent": _name(out, directory), "algo": info["algo"],
                      "scenario": info["scenario"], "seed": int(info["seed"]),
                      "decisions": int(info["timesteps"]),
+                     "acting network": info.get("network", "online"),  # unset before the key
                      "win vs expert": rates.get(SELECTION_OPPONENT),
                      "mean win, every opponent": (sum(rates.values()) / len(rates)
                                                   if rates else None),
