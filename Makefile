@@ -58,8 +58,8 @@ reproduce: check-lock $(STAMP)
 	$(VENV)/bin/bench perf algos --markdown reports/perf.md
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
-# reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's and 24's, see
-# rounds 14-25), then
+# reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's, 24's, 30's
+# LSTM-DQN-HER and 31's, see rounds 14-31), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -80,7 +80,9 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy_opponent_model \
 	combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model \
 	combined_postures_easy_first_n8_energy_600k \
-	combined_postures_easy_first_n8_seq20_energy_600k
+	combined_postures_easy_first_n8_seq20_energy_600k \
+	combined_postures_easy_first_n8_seq20_energy_factored \
+	combined_postures_easy_first_n8_seq20_energy_buffer_goals_factored
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \
@@ -145,6 +147,11 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel || exit 1; done
+	$(VENV)/bin/bench probe head --runs runs --opponent straight \
+		--markdown reports/ablations_head_probe_round_30_straight.md \
+		--groups ablations.combined_postures_easy_first_n8_seq20_energy_factored \
+		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_factored \
+		ablations.combined_postures_easy_first_n8_seq20_energy_buffer_goals_factored
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference

@@ -25,9 +25,12 @@ method) keeps the joint-action values but learns ``p(v | o_<=t)`` from the store
 actions (a cross-entropy term added to the TD loss) and replaces the maximin by the best
 response to that model, in acting and in the target:
 ``V(o) = max_u sum_v p(v | o) Q_target(o, u, v)`` (the model and values of the target network;
-with ``double_q`` the online network's model and values pick ``u``). Everything else
-(exploration schedule, target updates with ``tau`` / ``target_update_interval``, callbacks,
-logging, save/load) is SB3's DQN.
+with ``double_q`` the online network's model and values pick ``u``). ``joint_head="factored"``
+(with ``minimax``; not the paper's method) builds the joint values from state, own-action,
+reply and ``joint_rank`` interaction terms (:mod:`algos.policies.factored_joint`), so every
+decision's TD error reaches every entry of the game; targets and acting are unchanged.
+Everything else (exploration schedule, target updates with ``tau`` /
+``target_update_interval``, callbacks, logging, save/load) is SB3's DQN.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ from torch.nn import functional as F
 from algos.buffers.sequence_buffer import INITIAL_STATES, SequenceReplayBuffer, SequenceSamples
 from algos.losses import check_loss, td_loss
 from algos.minimax import double_minimax_value, solve_matrix_games
+from algos.policies.factored_joint import JointHead, check_joint_head
 from algos.policies.recurrent_q import RecurrentQNetwork, RecurrentQPolicy
 
 SelfLSTMDQN = TypeVar("SelfLSTMDQN", bound="LSTMDQN")
@@ -74,6 +78,9 @@ class LSTMDQN(DQN):
     :param n_opponent_actions: ``|V|`` for minimax; None means ``|U|``.
     :param opponent_model: with ``minimax``, act and bootstrap as the best response to a learned
         model of the opponent's action instead of the maximin.
+    :param joint_head: with ``minimax``, "full" (one output per joint action, the paper's) or
+        "factored" (state, own-action, reply and low-rank interaction terms).
+    :param joint_rank: interaction terms of the factored head.
     :param double_q: target action chosen by the online network (for minimax: the online
         network's maximin strategy, valued on the target network's game).
     :param loss: "huber" (SB3's DQN) or "mse" (the paper's Eq. 22).
@@ -118,6 +125,8 @@ class LSTMDQN(DQN):
         minimax: bool = False,
         n_opponent_actions: int | None = None,
         opponent_model: bool = False,
+        joint_head: JointHead = "full",
+        joint_rank: int = 1,
         double_q: bool = False,
         loss: str = "huber",
         n_steps: int = 1,
@@ -145,6 +154,9 @@ class LSTMDQN(DQN):
             raise ValueError("n_opponent_actions is only used with minimax=True")
         if opponent_model and not minimax:
             raise ValueError("opponent_model is only used with minimax=True")
+        check_joint_head(joint_head, joint_rank)
+        if joint_head != "full" and not minimax:
+            raise ValueError(f"joint_head={joint_head!r} is only used with minimax=True")
         if n_opponent_actions is not None and (
             not isinstance(n_opponent_actions, int) or n_opponent_actions < 1
         ):
@@ -161,6 +173,8 @@ class LSTMDQN(DQN):
         self.minimax = minimax
         self.n_opponent_actions = n_opponent_actions
         self.opponent_model = bool(opponent_model)
+        self.joint_head = joint_head
+        self.joint_rank = joint_rank
         self.double_q = double_q
         self.loss = loss
         # Acting state per env: (h, c) before the next step, and which envs start an episode.
@@ -222,6 +236,8 @@ class LSTMDQN(DQN):
             **self.policy_kwargs,
             "n_opponent_actions": self.n_opponent_actions if self.minimax else None,
             "opponent_model": self.opponent_model,
+            "joint_head": self.joint_head,
+            "joint_rank": self.joint_rank,
         }
         with warnings.catch_warnings():
             # SB3 warns that a custom buffer ignores n_steps: this one reads it (the targets).

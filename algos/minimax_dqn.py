@@ -20,6 +20,9 @@ The env's action space stays ``Discrete(|U|)``; ``|V|`` is the constructor argum
   valued on the target network's game (:func:`algos.minimax.double_minimax_value`).
 * Policies: :class:`MinimaxDQNPolicy` (MLP), :class:`MinimaxDuelingDQNPolicy` (dueling
   network over joint actions) and their ``MultiInput`` twins for ``Dict`` observations.
+  ``joint_head="factored"`` (MLP policies; not the paper's method) builds the joint values
+  from state, own-action, reply and ``joint_rank`` interaction terms
+  (:class:`FactoredJointQNetwork`, :mod:`algos.policies.factored_joint`).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from stable_baselines3.common.torch_layers import (
     BaseFeaturesExtractor,
     CombinedExtractor,
     FlattenExtractor,
+    create_mlp,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.dqn.policies import DQNPolicy, MultiInputPolicy, QNetwork
@@ -49,9 +53,11 @@ from algos.buffers.joint_action_buffer import (
 from algos.ddqn import TDTargetDQN
 from algos.dueling import DuelingDQNPolicy, DuelingQNetwork, MultiInputDuelingDQNPolicy
 from algos.minimax import as_matrix, double_minimax_value, maximin_action, solve_matrix_games
+from algos.policies.factored_joint import FactoredJointHead, JointHead, check_joint_head
 
 __all__ = [
     "MINIMAX_TWINS",
+    "FactoredJointQNetwork",
     "MinimaxDDQN",
     "MinimaxDQN",
     "MinimaxDQNPolicy",
@@ -61,10 +67,30 @@ __all__ = [
 ]
 
 
+class FactoredJointQNetwork(QNetwork):
+    """SB3's ``QNetwork`` whose last layer is a :class:`FactoredJointHead` (same outputs)."""
+
+    def __init__(self, *, n_own: int, n_opp: int, rank: int, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.n_own, self.n_opp, self.rank = n_own, n_opp, rank
+        trunk = create_mlp(self.features_dim, -1, self.net_arch, self.activation_fn)
+        trunk_dim = self.net_arch[-1] if self.net_arch else self.features_dim
+        self.q_net = nn.Sequential(*trunk, FactoredJointHead(trunk_dim, n_own, n_opp, rank))
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(n_own=self.n_own, n_opp=self.n_opp, rank=self.rank)
+        return data
+
+
 class MinimaxDQNPolicy(DQNPolicy):
     """DQN policy over joint actions that acts with the maximin mixed strategy.
 
     :param n_opponent_actions: ``|V|``; ``None`` means ``|U|`` (the action space's size).
+    :param joint_head: "full" (one output per joint action) or "factored"
+        (:class:`FactoredJointQNetwork`; not with the dueling network, which already
+        separates a state value).
+    :param joint_rank: the factored head's number of interaction terms.
     Other parameters are SB3's ``DQNPolicy``'s; ``q_net_class`` picks the network.
     """
 
@@ -83,6 +109,8 @@ class MinimaxDQNPolicy(DQNPolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         n_opponent_actions: int | None = None,
+        joint_head: JointHead = "full",
+        joint_rank: int = 1,
     ) -> None:
         if not isinstance(action_space, spaces.Discrete):
             raise TypeError(
@@ -96,9 +124,17 @@ class MinimaxDQNPolicy(DQNPolicy):
                 f"{type(self).__name__}: n_opponent_actions must be >= 1 or None, "
                 f"got {n_opponent_actions}"
             )
+        check_joint_head(joint_head, joint_rank)
+        if joint_head == "factored" and self.q_net_class is not QNetwork:
+            raise ValueError(
+                f"{type(self).__name__}: joint_head='factored' builds its own network (it "
+                f"already separates a state value); allowed with this policy: 'full'"
+            )
         # Read by make_q_net(), which the parent constructor calls.
         self.n_own_actions = n_own
         self.n_opponent_actions = n_opp
+        self.joint_head = joint_head
+        self.joint_rank = int(joint_rank)
         super().__init__(
             observation_space,
             action_space,
@@ -115,6 +151,11 @@ class MinimaxDQNPolicy(DQNPolicy):
     def make_q_net(self) -> QNetwork:
         net_args = self._update_features_extractor(self.net_args, features_extractor=None)
         net_args["action_space"] = spaces.Discrete(self.n_own_actions * self.n_opponent_actions)
+        if self.joint_head == "factored":
+            return FactoredJointQNetwork(
+                n_own=self.n_own_actions, n_opp=self.n_opponent_actions, rank=self.joint_rank,
+                **net_args,
+            ).to(self.device)
         return self.q_net_class(**net_args).to(self.device)
 
     def q_matrix(self, obs: PyTorchObs, target: bool = False) -> th.Tensor:
@@ -131,7 +172,8 @@ class MinimaxDQNPolicy(DQNPolicy):
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
-        data.update(n_opponent_actions=self.n_opponent_actions)
+        data.update(n_opponent_actions=self.n_opponent_actions, joint_head=self.joint_head,
+                    joint_rank=self.joint_rank)
         return data
 
 
@@ -157,6 +199,8 @@ class MultiInputMinimaxDQNPolicy(MinimaxDQNPolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         n_opponent_actions: int | None = None,
+        joint_head: JointHead = "full",
+        joint_rank: int = 1,
     ) -> None:
         super().__init__(
             observation_space,
@@ -170,6 +214,8 @@ class MultiInputMinimaxDQNPolicy(MinimaxDQNPolicy):
             optimizer_class=optimizer_class,
             optimizer_kwargs=optimizer_kwargs,
             n_opponent_actions=n_opponent_actions,
+            joint_head=joint_head,
+            joint_rank=joint_rank,
         )
 
 
@@ -192,7 +238,10 @@ MINIMAX_TWINS: dict[type[BasePolicy], type[MinimaxDQNPolicy]] = {
 class MinimaxDQN(TDTargetDQN):
     """DQN with the minimax head: joint-action Q, matrix-game target, maximin acting.
 
-    :param n_opponent_actions: ``|V|``; ``None`` means ``|U|``. Every other parameter is
+    :param n_opponent_actions: ``|V|``; ``None`` means ``|U|``.
+    :param joint_head: "full" (the paper's 49 outputs) or "factored" (state, own-action,
+        reply and ``joint_rank`` interaction terms; MLP policies only).
+    :param joint_rank: interaction terms of the factored head. Every other parameter is
         SB3's ``DQN``'s. The env must report ``info["opponent_action"]`` each step.
         A plain policy class (``DQNPolicy``, ``DuelingDQNPolicy``, ...) is replaced by its
         twin in :data:`MINIMAX_TWINS`.
@@ -212,9 +261,14 @@ class MinimaxDQN(TDTargetDQN):
         env: Any,
         *args: Any,
         n_opponent_actions: int | None = None,
+        joint_head: JointHead = "full",
+        joint_rank: int = 1,
         **kwargs: Any,
     ) -> None:
+        check_joint_head(joint_head, joint_rank)
         self.n_opponent_actions = n_opponent_actions
+        self.joint_head = joint_head
+        self.joint_rank = joint_rank
         super().__init__(policy, env, *args, **kwargs)
 
     def _setup_model(self) -> None:
@@ -235,6 +289,8 @@ class MinimaxDQN(TDTargetDQN):
                 f"policy_kwargs['n_opponent_actions']={in_policy_kwargs}; give one of them"
             )
         self.policy_kwargs = {**self.policy_kwargs, "n_opponent_actions": self.n_opponent_actions}
+        if self.joint_head != "full":
+            self.policy_kwargs.update(joint_head=self.joint_head, joint_rank=self.joint_rank)
         self._choose_joint_action_buffer()
         n_step_configured = (
             self.replay_buffer_class is JointActionNStepReplayBuffer

@@ -119,3 +119,24 @@ def test_without_the_head_the_value_is_read_against_the_discounted_return(algo: 
     assert probe.return_gap == pytest.approx(returns.mean() - constant, rel=1e-6)
     assert probe.value_spread == 0.0 and np.isnan(probe.return_correlation)
     assert np.isnan(probe.top_probability) and np.isnan(probe.actual_margin)
+
+
+@pytest.mark.parametrize("algo", ["lstm_dqn", "ddqn"])
+def test_a_factored_head_without_reply_terms_is_blind_to_the_opponent(algo: str) -> None:
+    """``joint_head="factored"`` with its reply and interaction terms zeroed: Q(s, u, v) =
+    V + A(s, u) for every v, read by the probe as the full head blind to the opponent."""
+    env = DogfightEnv(scenario=_scenario(), opponent="expert")
+    kwargs: dict[str, Any] = ({"fc_before": (16,), "lstm_hidden_size": 16, "fc_after": (16,)}
+                              if algo == "lstm_dqn" else {"policy_kwargs": {"net_arch": [16]}})
+    model = algos.build(algo, env, minimax=True, joint_head="factored", joint_rank=1, seed=0,
+                        device="cpu", **kwargs)
+    net = model.policy.q_net
+    head = net.head if hasattr(net, "head") else net.q_net[-1]
+    with th.no_grad():  # outputs: V, A (7), then B (7), P (7), R (7)
+        head.linear.weight[1 + N_ACTIONS:] = 0.0
+        head.linear.bias[1 + N_ACTIONS:] = 0.0
+    probe = probe_head(model, _make_env, rounds=ROUNDS)
+    assert probe.top_probability == 1.0 and probe.mixed_share == 0.0
+    assert probe.actual_is_best_reply == 1.0 and probe.acts_best_response == 1.0
+    assert probe.actual_margin == pytest.approx(0.0, abs=1e-6)
+    assert probe.value_spread > 0.0

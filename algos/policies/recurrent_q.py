@@ -6,7 +6,10 @@ LSTM state. With ``n_opponent_actions`` set, the head has ``|U| * |V|`` outputs 
 mixed strategy of the matrix game ``Q(s, ., .)``. With ``opponent_model`` as well, ``|V|``
 more outputs are the logits of a model of the opponent's next action, ``p(v | s)``, and
 acting plays the best response to it, ``argmax_u sum_v p(v | s) Q(s, u, v)`` (not the paper's
-method: it keeps the joint-action values and replaces the maximin).
+method: it keeps the joint-action values and replaces the maximin). ``joint_head="factored"``
+builds the joint values from state, own-action, reply and low-rank interaction terms
+(:mod:`algos.policies.factored_joint`; not the paper's method) instead of one linear output
+each; the layout of the outputs stays the same.
 
 Default sizes read the paper's "two fully connected layers of 256 nodes with an LSTM layer
 between them" as ``fc_before=(256,)``, ``lstm_hidden_size=256``, ``fc_after=(256,)``; the
@@ -27,6 +30,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
 from algos.minimax import as_matrix, maximin_action
+from algos.policies.factored_joint import FactoredJointHead, JointHead, check_joint_head
 
 LSTMState = tuple[th.Tensor, th.Tensor]
 """``(h, c)``, each ``(1, batch, hidden)``: the layout ``torch.nn.LSTM`` uses."""
@@ -52,6 +56,9 @@ def _mlp(input_dim: int, sizes: Sequence[int], activation_fn: type[nn.Module]) -
 class RecurrentQNetwork(nn.Module):
     """FC layers, one LSTM layer, FC layers, a linear Q head; inputs are ``(batch, time, dim)``.
 
+    ``factored_game = (n_own, n_opp, rank)`` makes the head a :class:`FactoredJointHead`
+    whose first ``n_own * n_opp`` outputs are the joint values (the rest stay linear).
+
     Inside, the layers run time-major (``(time, batch, width)``), the LSTM kernel's own layout:
     only the narrow input and the Q-values change layout, not the wide hidden activations
     (a batch-first ``nn.LSTM`` copies its input and output, and their gradients, each pass).
@@ -65,6 +72,7 @@ class RecurrentQNetwork(nn.Module):
         lstm_hidden_size: int = 256,
         fc_after: Sequence[int] = (256,),
         activation_fn: type[nn.Module] = nn.ReLU,
+        factored_game: tuple[int, int, int] | None = None,
     ) -> None:
         super().__init__()
         self.input_dim = input_dim
@@ -75,7 +83,12 @@ class RecurrentQNetwork(nn.Module):
         self.lstm = nn.LSTM(lstm_input, lstm_hidden_size)
         self.fc_after = _mlp(lstm_hidden_size, fc_after, activation_fn)
         head_input = fc_after[-1] if len(fc_after) else lstm_hidden_size
-        self.head = nn.Linear(head_input, n_outputs)
+        self.head: nn.Module
+        if factored_game is None:
+            self.head = nn.Linear(head_input, n_outputs)
+        else:
+            n_own, n_opp, rank = factored_game
+            self.head = FactoredJointHead(head_input, n_own, n_opp, rank, n_outputs - n_own * n_opp)
 
     def initial_state(self, batch_size: int, device: th.device | str = "cpu") -> LSTMState:
         zeros = th.zeros(1, batch_size, self.lstm_hidden_size, device=device)
@@ -129,6 +142,9 @@ class RecurrentQPolicy(BasePolicy):
         (minimax), acting with the maximin mixed strategy.
     :param opponent_model: with ``n_opponent_actions``, add the opponent-model logits and act
         as the best response to the model instead of the maximin.
+    :param joint_head: with ``n_opponent_actions``, "full" (one output per joint action, the
+        paper's) or "factored" (:class:`~algos.policies.factored_joint.FactoredJointHead`).
+    :param joint_rank: the factored head's number of interaction terms.
     :param input_keys: for Dict observation spaces, the keys concatenated as network input.
     """
 
@@ -146,6 +162,8 @@ class RecurrentQPolicy(BasePolicy):
         activation_fn: type[nn.Module] = nn.ReLU,
         n_opponent_actions: int | None = None,
         opponent_model: bool = False,
+        joint_head: JointHead = "full",
+        joint_rank: int = 1,
         input_keys: Sequence[str] = GOAL_INPUT_KEYS,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
@@ -168,6 +186,12 @@ class RecurrentQPolicy(BasePolicy):
             raise ValueError("opponent_model needs n_opponent_actions (the minimax head)")
         self.n_opponent_actions = n_opponent_actions
         self.opponent_model = bool(opponent_model)
+        check_joint_head(joint_head, joint_rank)
+        if joint_head != "full" and n_opponent_actions is None:
+            raise ValueError(
+                f"joint_head={joint_head!r} needs n_opponent_actions (the minimax head)")
+        self.joint_head = joint_head
+        self.joint_rank = int(joint_rank)
         self.input_keys = tuple(input_keys)
         self.n_actions = int(action_space.n)
         self.n_joint = self.n_actions * (n_opponent_actions or 1)
@@ -207,7 +231,14 @@ class RecurrentQPolicy(BasePolicy):
             self.lstm_hidden_size,
             self.fc_after,
             self.activation_fn,
+            factored_game=self._factored_game(),
         ).to(self.device)
+
+    def _factored_game(self) -> tuple[int, int, int] | None:
+        if self.joint_head != "factored":
+            return None
+        assert self.n_opponent_actions is not None
+        return self.n_actions, self.n_opponent_actions, self.joint_rank
 
     def features(self, obs: PyTorchObs, n_leading: int) -> th.Tensor:
         """Flatten observations with ``n_leading`` batch/time axes into float network inputs."""
@@ -286,6 +317,8 @@ class RecurrentQPolicy(BasePolicy):
             activation_fn=self.activation_fn,
             n_opponent_actions=self.n_opponent_actions,
             opponent_model=self.opponent_model,
+            joint_head=self.joint_head,
+            joint_rank=self.joint_rank,
             input_keys=self.input_keys,
             lr_schedule=self._dummy_schedule,
             optimizer_class=self.optimizer_class,

@@ -1090,3 +1090,88 @@ variants:
   # feed-forward and LSTM-DQN runs, win % against `straight` from 9c rises with its interval
   # above 0 and no cell's pooled interval lies below 0. LSTM-DQN-HER's 6 runs are reported
   # apart and count in no rule. Reported in reading §9.
+
+  # ---- round 30, fixed after round 29 and before any of it ran. Round 22 put the minimax
+  # head's cost in the joint-action values themselves: each of the |U| x |V| = 49 outputs is
+  # a separate linear unit, fitted only from the decisions where the opponent flew its
+  # column, so a TD error teaches the game one entry at a time. (t): the default reading's
+  # LSTM-DQN-HER and (u): round 18's LSTM-DQN with the head, each with the joint values
+  # built as Q(s,u,v) = V(s) + A(s,u) + B(s,v) + P(s,u) R(s,v) (`joint_head: factored`,
+  # `joint_rank: 1`, algos/policies/factored_joint.py; not the paper's method): still a
+  # 7 x 7 game solved by Algorithm 2's maximin in acting and in the target (rank 1 holds
+  # games with mixed equilibria, matching pennies among them), but every decision's error
+  # moves every entry. Rank 1 is the smallest that keeps a game, chosen before any run, not
+  # tuned. 5 seeds of (t), 3 of (u) (seeds 3-4 when time allows), compared on win % all
+  # and against the expert (Welch) with the same algorithm's full-head row (the default
+  # LSTM-DQN-HER; round 18's `_minimax`) and its row without the head (`_no_minimax`; the
+  # default LSTM-DQN). Rule, fixed now: the factored head joins the default reading for the
+  # minimax head if both factored rows beat their full-head rows on win % all (interval of
+  # the difference above 0) and neither falls below its row without the head (interval
+  # below 0); adopting it retrains the `large` profile, a later round's work. Otherwise the
+  # default reading keeps the paper's 49 linear outputs. Mechanism, read by `bench probe
+  # head` against `straight`: the action flown should be a best response to the target's
+  # actual reply more often than round 18's 35-55 %.
+  combined_postures_easy_first_n8_seq20_energy_factored:
+    description: combined_postures_easy_first_n8_seq20_energy with the minimax head's joint values factored (state, own-action, reply and one interaction term; LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      joint_head: factored
+      joint_rank: 1
+  combined_postures_easy_first_n8_seq20_energy_minimax_factored:
+    description: combined_postures_easy_first_n8_seq20_energy_minimax with the head's joint values factored (state, own-action, reply and one interaction term; LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+      joint_head: factored
+      joint_rank: 1
+
+  # ---- round 31, fixed while round 30 trained, before any of its results. Rounds 16-17
+  # found two costs in the paper's LSTM-DQN-HER that act together: same-episode relabelling
+  # (hindsight bias; goals from anywhere in the buffer remove it, +31 points against the
+  # expert without the head) and the head (with buffer goals it still costs 30 points). If
+  # round 30's factored head removes the second, the paper's method with both fixes is
+  # (v): LSTM-DQN-HER with buffer goals (`buffer_goal_fraction: 1`) and the factored head
+  # (`joint_head: factored`, `joint_rank: 1`), 5 seeds, run after round 30's 8 runs (in place
+  # of round 30's LSTM-DQN seeds 3-4), compared on win % all and against the expert (Welch)
+  # with `_buffer_goals` (full head, round 17) and `_no_minimax_buffer_goals` (no head,
+  # round 16). No rule rests on round 31 alone: it reads round 30's rule on the learner that
+  # has no hindsight bias; `buffer_goal_fraction` stays 0 in the default reading (round 17's
+  # rule), so adopting this pair would need round 30's rule and a reading change of its
+  # own, a later round's work.
+  combined_postures_easy_first_n8_seq20_energy_buffer_goals_factored:
+    description: combined_postures_easy_first_n8_seq20_energy_buffer_goals with the minimax head's joint values factored (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_buffer_goals]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      buffer_goal_fraction: 1.0
+      joint_head: factored
+      joint_rank: 1
