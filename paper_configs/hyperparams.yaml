@@ -37,7 +37,9 @@ algorithms:
     # puts the head on any of them. Measured, not adopted or dropped (it is the method, not
     # a reading): under the default reading the head costs every learner it was put on
     # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9), and round 22 puts
-    # that cost on the joint-action values, not on the maximin.
+    # that cost on the joint-action values, not on the maximin; round 30's factored values
+    # (`joint_head: factored`, every output learning from every decision) do not remove it,
+    # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`).
     minimax: true
     hyperparams:
       learning_rate: 0.001
