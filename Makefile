@@ -59,7 +59,7 @@ reproduce: check-lock $(STAMP)
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
 # reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's, 24's, 30's
-# LSTM-DQN-HER and 31's, see rounds 14-31), then
+# and 31's, see rounds 14-31), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -82,6 +82,7 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_energy_600k \
 	combined_postures_easy_first_n8_seq20_energy_600k \
 	combined_postures_easy_first_n8_seq20_energy_factored \
+	combined_postures_easy_first_n8_seq20_energy_minimax_factored \
 	combined_postures_easy_first_n8_seq20_energy_buffer_goals_factored
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
