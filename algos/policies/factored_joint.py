@@ -8,10 +8,11 @@ decisions where the opponent flew its column. :class:`FactoredJointHead` keeps t
     Q(s, u, v) = V(s) + A(s, u) + B(s, v) + sum_k P_k(s, u) R_k(s, v),   k < rank
 
 with ``A`` and ``B`` mean-zero over their actions (as in a dueling network: ``V`` carries
-the game's level, the mean payoff when ``rank = 0``). A decision's TD error moves ``V``, the row ``A(u)``, the column
-``B(v)`` and the interaction factors, hence every entry of the game. ``rank = 0`` is an
-additive game (a pure saddle point: the maximin plays ``argmax_u A(s, u)``); ``rank >= 1``
-keeps games whose maximin is mixed (matching pennies is rank 1).
+the game's level, the mean payoff when ``rank = 0``). A decision's TD error moves ``V``,
+the row ``A(u)``, the column ``B(v)`` and the interaction factors, hence every entry of the
+game. ``rank = 0`` is an additive game (a pure saddle point: the maximin plays
+``argmax_u A(s, u)``); ``rank >= 1`` keeps games whose maximin is mixed (matching pennies
+is rank 1).
 """
 
 from __future__ import annotations
