@@ -1175,3 +1175,59 @@ variants:
       buffer_goal_fraction: 1.0
       joint_head: factored
       joint_rank: 1
+
+  # ---- round 32, fixed after round 31 and before any of it ran. Round 30's factored head
+  # left the minimax head's cost in place with the per-column fitting removed. What remains
+  # between a factored learner and the same learner without the head is the game itself:
+  # the maximin it acts by and the worst case over the opponent's replies its target
+  # bootstraps from. At `joint_rank: 0` the game is additive, Q(s,u,v) = V(s) + A(s,u) +
+  # B(s,v) with A and B mean-zero: its maximin is pure (the own action argmax_u A, chosen
+  # without regard to the reply, as the learner without the head chooses) and its value is
+  # V + max_u A + min_v B, so the target differs from the head-free learner's by min_v
+  # B(s',v) <= 0, the bootstrapped worst reply, and by fitting the reply's share of each
+  # return apart (B). (w): the default reading's LSTM-DQN-HER and (x): round 18's LSTM-DQN
+  # with the head, each at `joint_head: factored`, `joint_rank: 0`, 5 seeds, compared on
+  # win % all, against `straight` and against the expert (Welch) with the same algorithm's
+  # row without the head (`_no_minimax`; the default LSTM-DQN) and round 30's rank 1
+  # (`_factored`, `_minimax_factored`). Diagnostic only: rank 0 is chosen after round 30's
+  # results, so no rule adopts it. Reading, fixed now: if both rank-0 rows fall below their
+  # rows without the head on win % all (interval below 0), the worst-case target carries
+  # the head's cost (the interaction terms are gone, the reply terms and their min remain);
+  # if neither falls below them and both beat their rank-1 rows (interval above 0), the
+  # cost lies in the game's interaction (the mixed maximin against a fixed opponent);
+  # anything else is read as not separated at 5 seeds. Mechanism, read by `bench probe
+  # head` against `straight`: return - V (how far the value the target bootstraps from
+  # lies above or below what the round went on to pay) beside round 30's rows.
+  combined_postures_easy_first_n8_seq20_energy_factored_rank0:
+    description: combined_postures_easy_first_n8_seq20_energy with the minimax head's joint values additive (state, own-action and reply terms, no interaction; LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_no_minimax, combined_postures_easy_first_n8_seq20_energy_factored]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      joint_head: factored
+      joint_rank: 0
+  combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0:
+    description: combined_postures_easy_first_n8_seq20_energy_minimax with the head's joint values additive (state, own-action and reply terms, no interaction; LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_minimax_factored]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+      joint_head: factored
+      joint_rank: 0
