@@ -1231,3 +1231,55 @@ variants:
       minimax: true
       joint_head: factored
       joint_rank: 0
+
+  # ---- round 33, fixed after round 32's results and before any of it ran. At rank 0 both
+  # learners act as the head-free learner acts (argmax_u A, whatever the reply) and still
+  # win no round against `straight` (round 32: -23 [-40, -6] and -34 [-60, -8] points against
+  # their rows without the head), so what loses the chase lies in how the additive game is
+  # trained: the target's worst reply min_v B(s', v), or the reply terms B themselves. (y):
+  # round 32's LSTM-DQN-HER and (z): its LSTM-DQN, each bootstrapping instead from the
+  # expected reply under a learned opponent model (`opponent_model: true`, round 22's: the
+  # target max_u sum_v p(v|s') Q(s',u,v) = V + max_u A + sum_v p(v|s') B(s',v), the model
+  # fitted by cross-entropy on the reply flown); acting is unchanged (the best response to
+  # the model is argmax_u A at rank 0). 5 seeds each, compared on win % against `straight`
+  # and win % all (Welch) with round 32's rank-0 rows and the rows without the head.
+  # Diagnostic only, no rule adopts it. Reading, fixed now: if both rows beat their round-32
+  # rows against `straight` (interval above 0), the bootstrapped worst case is what loses
+  # the chase; if neither does and both stay below their rows without the head (interval
+  # below 0), the reply terms' fitting is, whatever the target; anything else is read as not
+  # separated at 5 seeds.
+  combined_postures_easy_first_n8_seq20_energy_factored_rank0_opponent_model:
+    description: combined_postures_easy_first_n8_seq20_energy_factored_rank0 bootstrapping from the expected reply under a learned opponent model instead of the worst one (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_factored_rank0, combined_postures_easy_first_n8_seq20_energy_no_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      joint_head: factored
+      joint_rank: 0
+      opponent_model: true
+  combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_opponent_model:
+    description: combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 bootstrapping from the expected reply under a learned opponent model instead of the worst one (LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0, combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+      joint_head: factored
+      joint_rank: 0
+      opponent_model: true
