@@ -39,7 +39,9 @@ algorithms:
     # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9), and round 22 puts
     # that cost on the joint-action values, not on the maximin; round 30's factored values
     # (`joint_head: factored`, every output learning from every decision) do not remove it,
-    # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`).
+    # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`). Rounds
+    # 32-33 (an additive game, `joint_rank: 0`, with a worst-case or an expected target)
+    # still lose the chase of `straight`: diagnostics, adopted by no rule.
     minimax: true
     hyperparams:
       learning_rate: 0.001
