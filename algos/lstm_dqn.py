@@ -25,7 +25,11 @@ method) keeps the joint-action values but learns ``p(v | o_<=t)`` from the store
 actions (a cross-entropy term added to the TD loss) and replaces the maximin by the best
 response to that model, in acting and in the target:
 ``V(o) = max_u sum_v p(v | o) Q_target(o, u, v)`` (the model and values of the target network;
-with ``double_q`` the online network's model and values pick ``u``). ``joint_head="factored"``
+with ``double_q`` the online network's model and values pick ``u``). Without ``minimax`` the
+model is an auxiliary task only: its cross-entropy joins the TD loss on the same network, and
+acting and targets are the plain learner's. ``uniform_reply`` (with ``minimax``; not the
+paper's method) acts and bootstraps as the best response to a uniformly random reply,
+``V(o) = max_u mean_v Q_target(o, u, v)``. ``joint_head="factored"``
 (with ``minimax``; not the paper's method) builds the joint values from state, own-action,
 reply and ``joint_rank`` interaction terms (:mod:`algos.policies.factored_joint`), so every
 decision's TD error reaches every entry of the game; targets and acting are unchanged.
@@ -76,8 +80,11 @@ class LSTMDQN(DQN):
     :param fc_after: sizes of the FC layers between the LSTM and the Q head.
     :param minimax: Q over joint actions, matrix-game target, maximin acting.
     :param n_opponent_actions: ``|V|`` for minimax; None means ``|U|``.
-    :param opponent_model: with ``minimax``, act and bootstrap as the best response to a learned
-        model of the opponent's action instead of the maximin.
+    :param opponent_model: learn a model of the opponent's action from the stored replies;
+        with ``minimax``, act and bootstrap as the best response to it instead of the maximin,
+        without, only its cross-entropy is added to the loss (an auxiliary task).
+    :param uniform_reply: with ``minimax``, act and bootstrap as the best response to a
+        uniformly random reply instead of the maximin.
     :param joint_head: with ``minimax``, "full" (one output per joint action, the paper's) or
         "factored" (state, own-action, reply and low-rank interaction terms).
     :param joint_rank: interaction terms of the factored head.
@@ -127,6 +134,7 @@ class LSTMDQN(DQN):
         opponent_model: bool = False,
         joint_head: JointHead = "full",
         joint_rank: int = 1,
+        uniform_reply: bool = False,
         double_q: bool = False,
         loss: str = "huber",
         n_steps: int = 1,
@@ -150,10 +158,10 @@ class LSTMDQN(DQN):
         ):
             if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
                 raise ValueError(f"{name}={value!r}; allowed values: integers >= {minimum}")
-        if n_opponent_actions is not None and not minimax:
-            raise ValueError("n_opponent_actions is only used with minimax=True")
-        if opponent_model and not minimax:
-            raise ValueError("opponent_model is only used with minimax=True")
+        if n_opponent_actions is not None and not (minimax or opponent_model):
+            raise ValueError("n_opponent_actions is only used with minimax=True or opponent_model")
+        if uniform_reply and (not minimax or opponent_model):
+            raise ValueError("uniform_reply is only used with minimax=True and no opponent_model")
         check_joint_head(joint_head, joint_rank)
         if joint_head != "full" and not minimax:
             raise ValueError(f"joint_head={joint_head!r} is only used with minimax=True")
@@ -173,6 +181,7 @@ class LSTMDQN(DQN):
         self.minimax = minimax
         self.n_opponent_actions = n_opponent_actions
         self.opponent_model = bool(opponent_model)
+        self.uniform_reply = bool(uniform_reply)
         self.joint_head = joint_head
         self.joint_rank = joint_rank
         self.double_q = double_q
@@ -213,7 +222,7 @@ class LSTMDQN(DQN):
 
     # ------------------------------------------------------------------ setup
     def _setup_model(self) -> None:
-        if self.minimax and self.n_opponent_actions is None:
+        if self.reads_replies and self.n_opponent_actions is None:
             assert isinstance(self.action_space, spaces.Discrete)
             self.n_opponent_actions = int(self.action_space.n)
         if self.replay_buffer_class is None:
@@ -234,8 +243,10 @@ class LSTMDQN(DQN):
             "lstm_hidden_size": self.lstm_hidden_size,
             "fc_after": self.fc_after,
             **self.policy_kwargs,
-            "n_opponent_actions": self.n_opponent_actions if self.minimax else None,
+            "n_opponent_actions": self.n_opponent_actions if self.reads_replies else None,
+            "minimax": self.minimax,
             "opponent_model": self.opponent_model,
+            "uniform_reply": self.uniform_reply,
             "joint_head": self.joint_head,
             "joint_rank": self.joint_rank,
         }
@@ -244,6 +255,11 @@ class LSTMDQN(DQN):
             warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored")
             super()._setup_model()
         self._explore_rng = np.random.default_rng(self.seed)
+
+    @property
+    def reads_replies(self) -> bool:
+        """Whether training reads the opponent's stored actions (the joint head or the model)."""
+        return bool(self.minimax or self.opponent_model)
 
     def _make_replay_buffer(self) -> SequenceReplayBuffer:
         """Build the buffer here (not in SB3) so subclasses can hand it runtime-only objects."""
@@ -269,7 +285,7 @@ class LSTMDQN(DQN):
             "initial_state": self.initial_state,
             "lstm_hidden_size": self.lstm_hidden_size,
             "state_stride": self.state_stride,
-            "n_opponent_actions": self.n_opponent_actions if self.minimax else None,
+            "n_opponent_actions": self.n_opponent_actions if self.reads_replies else None,
             "seed": self.seed,
         }
 
@@ -428,7 +444,7 @@ class LSTMDQN(DQN):
 
     def _next_values(self, q_next: th.Tensor, q_online_next: th.Tensor | None) -> th.Tensor:
         batch, length, _ = q_next.shape
-        if self.opponent_model:
+        if self.policy.best_responds:
             expected = self.policy.expected_q(q_next)  # (B, L, |U|)
             if self.double_q:
                 assert q_online_next is not None
@@ -445,9 +461,10 @@ class LSTMDQN(DQN):
             else:
                 values, _ = solve_matrix_games(games)
             return values.reshape(batch, length)
+        q_next = self.policy.own_q(q_next)
         if self.double_q:
             assert q_online_next is not None
-            best = q_online_next.argmax(dim=-1, keepdim=True)
+            best = self.policy.own_q(q_online_next).argmax(dim=-1, keepdim=True)
             return q_next.gather(-1, best).squeeze(-1)
         return q_next.max(dim=-1).values
 

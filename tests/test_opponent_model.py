@@ -69,8 +69,6 @@ def test_outputs_hold_the_game_then_the_model_and_acting_best_responds_to_it() -
     with pytest.raises(ValueError, match="opponent_model needs n_opponent_actions"):
         RecurrentQPolicy(BiasedPennies.observation_space, spaces.Discrete(2), lambda _: 1e-3,
                          opponent_model=True)
-    with pytest.raises(ValueError, match="opponent_model is only used with minimax=True"):
-        LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True)
 
 
 def test_the_target_bootstraps_on_the_best_response_to_the_model() -> None:
@@ -156,3 +154,78 @@ def test_the_head_probe_reads_the_best_response_to_the_model() -> None:
     games = th.tensor([[[1.0, 3.0], [2.0, 0.0]]], dtype=th.float64)
     values, strategies = best_response_games(games, th.tensor([[0.25, 0.75]], dtype=th.float64))
     assert values.tolist() == [2.5] and strategies.tolist() == [[1.0, 0.0]]
+
+
+def _uniform_model(**kwargs: Any) -> LSTMDQN:
+    return LSTMDQN("MlpLstmPolicy", BiasedPennies(), minimax=True, uniform_reply=True,
+                   n_opponent_actions=2, lstm_hidden_size=8, fc_before=(8,), fc_after=(8,),
+                   device="cpu", **kwargs)
+
+
+def test_a_uniform_reply_acts_and_bootstraps_on_the_mean_over_replies() -> None:
+    """``max_u mean_v Q(o, u, v)``: the row with the best average, not the maximin's row."""
+    model = _uniform_model()
+    assert model.policy.n_outputs == 4 and model.policy.best_responds
+    # rows (3, -1) and (0.5, 0.5): the maximin takes row 1 (worth 0.5), the mean row 0 (1.0)
+    game = th.tensor([[3.0, -1.0, 0.5, 0.5]])
+    th.testing.assert_close(model.policy.expected_q(game), th.tensor([[1.0, 0.5]]))
+    assert model.policy.select_actions(game, deterministic=True).tolist() == [0]
+    values, _ = solve_matrix_games(model.policy.joint_q(game).double())
+    assert values.tolist() == [0.5]
+    q_next = th.stack([game, th.tensor([[0.0, 0.0, 2.0, -1.0]])], dim=1)  # (1, 2, 4)
+    th.testing.assert_close(model._next_values(q_next, None), th.tensor([[1.0, 0.5]]))
+    model.double_q = True  # the online values pick u (row 1 both times), the target's value it
+    online = th.tensor([[[0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]]])
+    th.testing.assert_close(model._next_values(q_next, online), th.tensor([[0.5, 0.5]]))
+
+
+def test_a_uniform_reply_and_an_auxiliary_model_refuse_what_they_cannot_mean() -> None:
+    with pytest.raises(ValueError, match="uniform_reply is only used with minimax=True"):
+        LSTMDQN("MlpLstmPolicy", BiasedPennies(), uniform_reply=True)
+    with pytest.raises(ValueError, match="and no opponent_model"):
+        _uniform_model(opponent_model=True)
+    with pytest.raises(ValueError, match="uniform_reply needs the minimax head"):
+        RecurrentQPolicy(BiasedPennies.observation_space, spaces.Discrete(2), lambda _: 1e-3,
+                         n_opponent_actions=2, minimax=False, opponent_model=True,
+                         uniform_reply=True)
+    with pytest.raises(ValueError, match="only used with minimax or opponent_model"):
+        RecurrentQPolicy(BiasedPennies.observation_space, spaces.Discrete(2), lambda _: 1e-3,
+                         n_opponent_actions=2, minimax=False)
+
+
+def test_an_auxiliary_model_leaves_acting_and_targets_to_the_own_action_values() -> None:
+    """Without the head the outputs are ``|U|`` Q-values then ``|V|`` logits; the logits,
+    however large, are never an action or a bootstrapped value."""
+    model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True, lstm_hidden_size=8,
+                    fc_before=(8,), fc_after=(8,), device="cpu")
+    policy = model.policy
+    assert not policy.minimax and not policy.best_responds
+    assert policy.n_outputs == 2 + 2 and model.replay_buffer.n_opponent_actions == 2
+    q = th.tensor([[[0.3, 0.7, 50.0, -50.0], [0.9, 0.1, -50.0, 50.0]]])
+    assert policy.select_actions(q[0], deterministic=True).tolist() == [1, 0]
+    th.testing.assert_close(model._next_values(q, None), th.tensor([[0.7, 0.9]]))
+    model.double_q = True
+    online = th.tensor([[[1.0, 0.0, 0.0, 9.0], [0.0, 1.0, 9.0, 0.0]]])
+    th.testing.assert_close(model._next_values(q, online), th.tensor([[0.3, 0.1]]))
+
+
+def test_an_auxiliary_model_learns_the_opponent_beside_the_plain_values(tmp_path: Any) -> None:
+    """The cross-entropy trains the logits to the opponent's 80/20 while the Q-values learn
+    the rounds' payoffs (row 0 worth 0.6, row 1 -0.6 in the last round); a saved model
+    loads back with the same head."""
+    model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True, learning_starts=200,
+                    learning_rate=3e-3, batch_size=32, train_freq=4, sequence_length=2,
+                    gamma=GAMMA, exploration_fraction=0.3, lstm_hidden_size=16,
+                    fc_before=(16,), fc_after=(16,), seed=0, device="cpu")
+    model.learn(2000)
+    states = th.tensor([[[0.0], [0.5]]])
+    with th.no_grad():
+        q, _ = model.q_net(states)
+    probabilities = th.softmax(model.policy.opponent_logits(q[0]), dim=-1)
+    np.testing.assert_allclose(probabilities[:, 0].numpy(), [BIAS, BIAS], atol=0.1)
+    np.testing.assert_allclose(model.policy.own_q(q[0])[1].numpy(), [0.6, -0.6], atol=0.25)
+    model.save(tmp_path / "aux")
+    loaded = LSTMDQN.load(tmp_path / "aux", device="cpu")
+    assert not loaded.policy.minimax and loaded.policy.opponent_model
+    with th.no_grad():
+        th.testing.assert_close(loaded.q_net(states)[0], q.unsqueeze(0)[0])

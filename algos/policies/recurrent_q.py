@@ -6,7 +6,10 @@ LSTM state. With ``n_opponent_actions`` set, the head has ``|U| * |V|`` outputs 
 mixed strategy of the matrix game ``Q(s, ., .)``. With ``opponent_model`` as well, ``|V|``
 more outputs are the logits of a model of the opponent's next action, ``p(v | s)``, and
 acting plays the best response to it, ``argmax_u sum_v p(v | s) Q(s, u, v)`` (not the paper's
-method: it keeps the joint-action values and replaces the maximin). ``joint_head="factored"``
+method: it keeps the joint-action values and replaces the maximin); without the joint head
+(``minimax=False``) the model's logits follow the ``|U|`` Q-values and acting ignores them.
+``uniform_reply`` (with the joint head) acts as the best response to a uniformly random
+opponent, ``argmax_u mean_v Q(s, u, v)`` (not the paper's method). ``joint_head="factored"``
 builds the joint values from state, own-action, reply and low-rank interaction terms
 (:mod:`algos.policies.factored_joint`; not the paper's method) instead of one linear output
 each; the layout of the outputs stays the same.
@@ -140,8 +143,12 @@ class RecurrentQPolicy(BasePolicy):
 
     :param n_opponent_actions: None for Q over own actions; an int for Q over joint actions
         (minimax), acting with the maximin mixed strategy.
-    :param opponent_model: with ``n_opponent_actions``, add the opponent-model logits and act
-        as the best response to the model instead of the maximin.
+    :param minimax: whether the head is over joint actions; None (saved models before the
+        switch) means "when ``n_opponent_actions`` is set". False with ``n_opponent_actions``
+        keeps Q over own actions and sizes the opponent model only.
+    :param opponent_model: with ``n_opponent_actions``, add the opponent-model logits; with
+        the joint head, act as the best response to the model instead of the maximin.
+    :param uniform_reply: with the joint head, act as the best response to a uniform reply.
     :param joint_head: with ``n_opponent_actions``, "full" (one output per joint action, the
         paper's) or "factored" (:class:`~algos.policies.factored_joint.FactoredJointHead`).
     :param joint_rank: the factored head's number of interaction terms.
@@ -164,6 +171,8 @@ class RecurrentQPolicy(BasePolicy):
         opponent_model: bool = False,
         joint_head: JointHead = "full",
         joint_rank: int = 1,
+        minimax: bool | None = None,
+        uniform_reply: bool = False,
         input_keys: Sequence[str] = GOAL_INPUT_KEYS,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
@@ -184,17 +193,25 @@ class RecurrentQPolicy(BasePolicy):
         self.activation_fn = activation_fn
         if opponent_model and n_opponent_actions is None:
             raise ValueError("opponent_model needs n_opponent_actions (the minimax head)")
+        self._minimax = n_opponent_actions is not None if minimax is None else bool(minimax)
+        if self._minimax and n_opponent_actions is None:
+            raise ValueError("minimax=True needs n_opponent_actions")
+        if n_opponent_actions is not None and not (self._minimax or opponent_model):
+            raise ValueError("n_opponent_actions is only used with minimax or opponent_model")
+        if uniform_reply and (not self._minimax or opponent_model):
+            raise ValueError("uniform_reply needs the minimax head and no opponent_model")
         self.n_opponent_actions = n_opponent_actions
         self.opponent_model = bool(opponent_model)
+        self.uniform_reply = bool(uniform_reply)
         check_joint_head(joint_head, joint_rank)
-        if joint_head != "full" and n_opponent_actions is None:
+        if joint_head != "full" and not self._minimax:
             raise ValueError(
                 f"joint_head={joint_head!r} needs n_opponent_actions (the minimax head)")
         self.joint_head = joint_head
         self.joint_rank = int(joint_rank)
         self.input_keys = tuple(input_keys)
         self.n_actions = int(action_space.n)
-        self.n_joint = self.n_actions * (n_opponent_actions or 1)
+        self.n_joint = self.n_actions * (n_opponent_actions if self._minimax else 1)
         self.n_outputs = self.n_joint + (n_opponent_actions or 0) * self.opponent_model
         self.input_dim = self._input_dim()
         self.q_net = self._make_network()
@@ -207,7 +224,7 @@ class RecurrentQPolicy(BasePolicy):
 
     @property
     def minimax(self) -> bool:
-        return self.n_opponent_actions is not None
+        return self._minimax
 
     def _input_dim(self) -> int:
         space = self.observation_space
@@ -258,18 +275,31 @@ class RecurrentQPolicy(BasePolicy):
         assert self.opponent_model
         return q[..., self.n_joint :]
 
+    def own_q(self, q: th.Tensor) -> th.Tensor:
+        """The Q-values over own actions ``(..., m)`` among the outputs (no joint head)."""
+        assert not self.minimax
+        return q[..., : self.n_joint]
+
+    @property
+    def best_responds(self) -> bool:
+        """Whether the joint head acts as a best response (to the model or a uniform reply)
+        instead of the maximin."""
+        return self.minimax and (self.opponent_model or self.uniform_reply)
+
     def expected_q(self, q: th.Tensor) -> th.Tensor:
         """``sum_v p(v | s) Q(s, u, v)`` ``(..., m)``: each own action's value against the
-        opponent model (``opponent_model``)."""
+        opponent model (``opponent_model``) or a uniform reply (``uniform_reply``)."""
+        if self.uniform_reply:
+            return self.joint_q(q).mean(dim=-1)
         probabilities = th.softmax(self.opponent_logits(q), dim=-1)
         return (self.joint_q(q) * probabilities.unsqueeze(-2)).sum(dim=-1)
 
     def select_actions(self, q: th.Tensor, deterministic: bool) -> th.Tensor:
         """Greedy action; for minimax the maximin strategy (its mode when deterministic), or
-        with the opponent model the best response to it."""
+        the best response to the opponent model or the uniform reply."""
         if not self.minimax:
-            return q.argmax(dim=-1)
-        if self.opponent_model:
+            return self.own_q(q).argmax(dim=-1)
+        if self.best_responds:
             return self.expected_q(q).argmax(dim=-1)
         return maximin_action(self.joint_q(q), deterministic=deterministic)
 
@@ -316,7 +346,9 @@ class RecurrentQPolicy(BasePolicy):
             fc_after=self.fc_after,
             activation_fn=self.activation_fn,
             n_opponent_actions=self.n_opponent_actions,
+            minimax=self.minimax,
             opponent_model=self.opponent_model,
+            uniform_reply=self.uniform_reply,
             joint_head=self.joint_head,
             joint_rank=self.joint_rank,
             input_keys=self.input_keys,

@@ -69,9 +69,13 @@ class GoalProbe:
 def state_values(policy: Any, q: th.Tensor) -> tuple[np.ndarray, np.ndarray]:
     """Per row of Q-values ``[B, outputs]``: the state's value and the greedy action."""
     if policy.minimax:
-        value, _ = solve_matrix_games(policy.joint_q(q))
+        if policy.best_responds:
+            value = policy.expected_q(q).max(dim=-1).values
+        else:
+            value, _ = solve_matrix_games(policy.joint_q(q))
         return value.numpy(), policy.select_actions(q, deterministic=True).numpy()
-    return q.max(dim=-1).values.numpy(), q.argmax(dim=-1).numpy()
+    own = policy.own_q(q)
+    return own.max(dim=-1).values.numpy(), own.argmax(dim=-1).numpy()
 
 
 def play_with_real_goal(model: Any, env: Any, rounds: int, steps: int,

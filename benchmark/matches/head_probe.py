@@ -29,7 +29,9 @@ bootstraps on the best response to its model ``p(v | o<=t)`` instead of the maxi
 ``x`` is that (pure) best response and ``V = max_u sum_v p(v) Q(s, u, v)``, so the same
 columns say how far the model's expectation sits from the reply flown and from the return;
 one more column, ``p(v*)``, the probability the model gave the reply flown, says how well it
-predicts this opponent (empty for the other heads).
+predicts this opponent (empty for the other heads). A head with ``uniform_reply`` is read
+the same way with ``p`` uniform. An opponent model without the head is an auxiliary loss
+only: such a run is probed as a run without the head.
 """
 
 from __future__ import annotations
@@ -161,7 +163,7 @@ def round_games(policy: Any, observations: Any) -> th.Tensor:
     state, as it acted from the round's start."""
     if isinstance(policy, RecurrentQPolicy):
         q = _recurrent_outputs(policy, observations)
-        return (policy.joint_q(q) if policy.minimax else q[:, :, None]).cpu()
+        return (policy.joint_q(q) if policy.minimax else policy.own_q(q)[:, :, None]).cpu()
     obs, _ = policy.obs_to_tensor(observations)
     with th.no_grad():
         if isinstance(policy, MinimaxDQNPolicy):
@@ -202,7 +204,8 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     head = has_minimax_head(policy)
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
-    modelled = bool(getattr(policy, "opponent_model", False))
+    modelled = head and bool(getattr(policy, "opponent_model", False))
+    uniform = head and bool(getattr(policy, "uniform_reply", False))
     env = make_env(rounds)
     try:
         played = play_rounds(model, env, rounds, seed)
@@ -211,8 +214,9 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     columns: dict[str, list[np.ndarray]] = {}
     for game_round in played:
         games = round_games(policy, game_round.observations).double()
-        if modelled:
-            probabilities = opponent_model_probabilities(policy, game_round.observations)
+        if modelled or uniform:
+            probabilities = (opponent_model_probabilities(policy, game_round.observations)
+                             if modelled else th.full(games.shape[::2], 1.0 / games.shape[2]))
             values, strategies = best_response_games(games, probabilities.double())
         else:
             values, strategies = solve_matrix_games(games)

@@ -1283,3 +1283,59 @@ variants:
       joint_head: factored
       joint_rank: 0
       opponent_model: true
+
+  # ---- round 34, fixed after round 33's results and before any of it ran. Rounds 32 and 33
+  # left two things between the additive game (rank 0, acting as the head-free learner
+  # acts) and the learner without the head, and either may be what loses the chase of
+  # `straight`: the reply terms B(s,v), fitted from the reply flown, and the target's
+  # choice of reply (the worst one in round 32, the expected one under a learned model and
+  # its cross-entropy on the shared features in round 33). Two rows of LSTM-DQN-HER, 5
+  # seeds each, split them. (α) `_factored_rank0_uniform`: round 32's game bootstrapping
+  # from a uniformly random reply (`uniform_reply: true`: max_u mean_v Q(s',u,v) = V + max_u
+  # A, B being mean-zero), no model and no cross-entropy, so its target has the head-free
+  # learner's form and only the fitting of B remains. (β) `_no_minimax_opponent_model`:
+  # the learner without the head (`_no_minimax`) with round 22's opponent model added as an
+  # auxiliary task only (`opponent_model: true`, `minimax: false`: the cross-entropy on the
+  # reply flown joins the TD loss on the same network; acting and targets are unchanged),
+  # so only the cross-entropy remains. Compared on win % against `straight` (Welch, per
+  # seed over the final fifth), and reported on win % all and against the expert. Diagnostic
+  # only, no rule adopts it. Reading, fixed now: if (α) beats round 32's rank-0 row against
+  # `straight` (interval above 0), the worst-case target lost round 32's chase, not B; if
+  # (α) stays below `_no_minimax` there (interval below 0), fitting B loses the chase
+  # whatever the target. If (β) falls below `_no_minimax` against `straight` (interval below
+  # 0), the opponent model's cross-entropy costs the chase by itself (round 33's row had
+  # it). Anything else is read as not separated at 5 seeds. Mechanism: `bench probe head`
+  # against `straight` for both (β probed as a run without the head).
+  combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform:
+    description: combined_postures_easy_first_n8_seq20_energy_factored_rank0 bootstrapping from a uniformly random reply instead of the worst one (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_factored_rank0, combined_postures_easy_first_n8_seq20_energy_no_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      joint_head: factored
+      joint_rank: 0
+      uniform_reply: true
+  combined_postures_easy_first_n8_seq20_energy_no_minimax_opponent_model:
+    description: combined_postures_easy_first_n8_seq20_energy_no_minimax with a learned opponent model as an auxiliary loss only (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_no_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: false
+      opponent_model: true
