@@ -1339,3 +1339,46 @@ variants:
       aircraft.energy.enabled: true
       minimax: false
       opponent_model: true
+
+  # ---- round 35, fixed with round 34 and before either ran: round 34's two rows on LSTM-DQN
+  # (round 18's learner with the head, and the default LSTM-DQN), as rounds 32-33 ran each
+  # question on both recurrent learners. (α') `_minimax_factored_rank0_uniform`: round 32's
+  # LSTM-DQN game bootstrapping from a uniformly random reply; (β')
+  # `_seq20_energy_opponent_model_auxiliary`: the default LSTM-DQN with the opponent
+  # model's cross-entropy as an auxiliary loss only. 5 seeds each; the comparisons and the
+  # reading are round 34's with LSTM-DQN's rows (`_minimax_factored_rank0` for round 32,
+  # the default `combined_postures_easy_first_n8_seq20_energy` for the learner without the
+  # head). A question counts as answered for the game when both learners read the same.
+  combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform:
+    description: combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 bootstrapping from a uniformly random reply instead of the worst one (LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0, combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+      joint_head: factored
+      joint_rank: 0
+      uniform_reply: true
+  combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary:
+    description: combined_postures_easy_first_n8_seq20_energy with a learned opponent model as an auxiliary loss only (LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      opponent_model: true
