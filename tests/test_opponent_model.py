@@ -229,3 +229,38 @@ def test_an_auxiliary_model_learns_the_opponent_beside_the_plain_values(tmp_path
     assert not loaded.policy.minimax and loaded.policy.opponent_model
     with th.no_grad():
         th.testing.assert_close(loaded.q_net(states)[0], q.unsqueeze(0)[0])
+
+
+def test_the_head_probe_reads_a_uniform_reply_and_an_auxiliary_model() -> None:
+    """A uniform-reply head whose game is blind to the opponent but for column 0 pushed down
+    by a constant values a state at the rows' best mean, ``shift / 2`` below column 1 and
+    above column 0; an auxiliary model without the head is probed as a plain learner."""
+    from benchmark.matches.head_probe import play_rounds, probe_head
+
+    shift = 4.0
+    model = _uniform_model(seed=0)
+    head = model.q_net.head
+    with th.no_grad():
+        rows = th.arange(2) * 2
+        head.weight[:] = head.weight[rows].repeat_interleave(2, dim=0)
+        head.bias[:] = head.bias[rows].repeat_interleave(2)
+        head.bias[0::2] -= shift
+
+    def make_env(n: int) -> Any:
+        return gym.vector.SyncVectorEnv([BiasedPennies for _ in range(n)],
+                                        autoreset_mode=gym.vector.AutoresetMode.DISABLED)
+
+    env = make_env(40)
+    flown = np.concatenate([r.opponent_actions for r in play_rounds(model, env, 40, 0)])
+    env.close()
+    probe = probe_head(model, make_env, rounds=40)
+    column_0 = float(np.mean(flown == 0))
+    assert 0.0 < column_0 < 1.0
+    assert probe.top_probability == 1.0 and math.isnan(probe.reply_probability)
+    assert not probe.maximin  # V is a best response's value: a reply can fall below it
+    assert probe.actual_margin == pytest.approx(shift / 2 * (1.0 - 2.0 * column_0), rel=1e-4)
+    auxiliary = LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True,
+                        lstm_hidden_size=8, fc_before=(8,), fc_after=(8,), seed=0, device="cpu")
+    plain = probe_head(auxiliary, make_env, rounds=10)
+    assert math.isnan(plain.top_probability) and math.isnan(plain.reply_probability)
+    assert plain.decisions == 20

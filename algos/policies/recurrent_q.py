@@ -192,7 +192,7 @@ class RecurrentQPolicy(BasePolicy):
         self.fc_after = tuple(int(s) for s in fc_after)
         self.activation_fn = activation_fn
         if opponent_model and n_opponent_actions is None:
-            raise ValueError("opponent_model needs n_opponent_actions (the minimax head)")
+            raise ValueError("opponent_model needs n_opponent_actions (the size of its model)")
         self._minimax = n_opponent_actions is not None if minimax is None else bool(minimax)
         if self._minimax and n_opponent_actions is None:
             raise ValueError("minimax=True needs n_opponent_actions")

@@ -93,6 +93,8 @@ class HeadProbe:
     return_correlation: float
     value_spread: float
     reply_probability: float
+    maximin: bool = True
+    """Whether V is the maximin (the worst case over replies), not a best response's value."""
 
 
 def has_minimax_head(policy: Any) -> bool:
@@ -260,6 +262,7 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
         if value.std() > 0 and returns.std() > 0 else math.nan,
         value_spread=float(value.std()),
         reply_probability=float(joined["p_reply"].mean()) if modelled else math.nan,
+        maximin=not (modelled or uniform),
     )
 
 
@@ -326,16 +329,17 @@ def build_head_probe_report(runs_root: Path | str, groups: list[str], command: s
         "columns empty (–). A head with an opponent model (not the paper's method) is read "
         "at the strategy it flies, the best response to its model, with V that response's "
         "expected value; p(v*), the probability its model gave v* (empty for the other "
-        "heads). Per-decision means "
+        "heads); a head with a uniform reply (`uniform_reply`) likewise, with the model "
+        "uniform. Per-decision means "
         "per run; cells: mean over seeds with a Student-t 95 % interval "
         "(`benchmark/matches/head_probe.py`).", "",
     ]
 
     def cells(probes: list[HeadProbe]) -> list[str]:
-        # against its model's expectation the reply flown can be worth less than V
-        modelled = any(not math.isnan(p.reply_probability) for p in probes)
+        # against a best response's expectation the reply flown can be worth less than V
+        expected = not all(p.maximin for p in probes)
         return [interval_cell([getattr(p, field) for p in probes], high,
-                              -np.inf if modelled and field in _MAXIMIN_BOUNDED else low)
+                              -np.inf if expected and field in _MAXIMIN_BOUNDED else low)
                 for field, _, low, high in _COLUMNS]
 
     headers = [header for _, header, _, _ in _COLUMNS]
