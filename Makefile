@@ -59,7 +59,7 @@ reproduce: check-lock $(STAMP)
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
 # reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's, 24's and
-# 30-33's, see rounds 14-33), then
+# 30-35's, see rounds 14-35), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -87,7 +87,11 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy_factored_rank0 \
 	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 \
 	combined_postures_easy_first_n8_seq20_energy_factored_rank0_opponent_model \
-	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_opponent_model
+	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_opponent_model \
+	combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform \
+	combined_postures_easy_first_n8_seq20_energy_no_minimax_opponent_model \
+	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform \
+	combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \
@@ -163,6 +167,12 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 \
 		ablations.combined_postures_easy_first_n8_seq20_energy_factored_rank0_opponent_model \
 		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_opponent_model
+	$(VENV)/bin/bench probe head --runs runs --opponent straight \
+		--markdown reports/ablations_head_probe_rounds_34_35_straight.md \
+		--groups ablations.combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform \
+		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_opponent_model \
+		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform \
+		ablations.combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference
