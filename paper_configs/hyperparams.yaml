@@ -41,7 +41,11 @@ algorithms:
     # (`joint_head: factored`, every output learning from every decision) do not remove it,
     # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`). Rounds
     # 32-33 (an additive game, `joint_rank: 0`, with a worst-case or an expected target)
-    # still lose the chase of `straight`: diagnostics, adopted by no rule.
+    # still lose the chase of `straight`. Rounds 34-35 (the same game bootstrapping from a
+    # uniform reply, `uniform_reply: true`) bring it back near the head-free level, 8 of 10
+    # runs winning rounds there against none at round 32, though by no rule. The worst case
+    # in the target, the maximin value the paper's method rests on, is the likeliest cost.
+    # All of these are diagnostics, adopted by no rule.
     minimax: true
     hyperparams:
       learning_rate: 0.001
