@@ -52,6 +52,32 @@ def _policy(opponent_model: bool = True) -> RecurrentQPolicy:
                             n_opponent_actions=2, opponent_model=opponent_model)
 
 
+def _pennies_rounds(n: int) -> Any:
+    return gym.vector.SyncVectorEnv([BiasedPennies for _ in range(n)],
+                                    autoreset_mode=gym.vector.AutoresetMode.DISABLED)
+
+
+def _lower_column_0(model: LSTMDQN, shift: float) -> None:
+    """Make the joint game blind to the opponent, ``Q(s, u, v) = Q(s, u, 0)``, then lower
+    column 0 by ``shift``."""
+    head, n_joint = model.q_net.head, model.policy.n_joint
+    with th.no_grad():
+        rows = th.arange(2) * 2
+        head.weight[:n_joint] = head.weight[rows].repeat_interleave(2, dim=0)
+        head.bias[:n_joint] = head.bias[rows].repeat_interleave(2)
+        head.bias[0:n_joint:2] -= shift
+
+
+def _probe_pennies(model: LSTMDQN, rounds: int = 40) -> tuple[Any, np.ndarray]:
+    """The head probe of ``rounds`` greedy rounds and the opponent's actions flown in them."""
+    from benchmark.matches.head_probe import play_rounds, probe_head
+
+    env = _pennies_rounds(rounds)
+    flown = np.concatenate([r.opponent_actions for r in play_rounds(model, env, rounds, 0)])
+    env.close()
+    return probe_head(model, _pennies_rounds, rounds=rounds), flown
+
+
 def test_outputs_hold_the_game_then_the_model_and_acting_best_responds_to_it() -> None:
     policy = _policy()
     assert policy.n_outputs == 2 * 2 + 2 and policy.q_net.head.out_features == 6
@@ -119,30 +145,17 @@ def test_the_head_probe_reads_the_best_response_to_the_model() -> None:
     down by a constant: the probe's V is row values against column 0 (the model's
     expectation), p(v*) the share of decisions the opponent flew column 0, and the margin
     of the reply flown over V that constant wherever it flew column 1."""
-    from benchmark.matches.head_probe import best_response_games, play_rounds, probe_head
+    from benchmark.matches.head_probe import best_response_games
 
     shift = 5.0
     model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), minimax=True, opponent_model=True,
                     lstm_hidden_size=8, fc_before=(8,), fc_after=(8,), seed=0, device="cpu")
-    head = model.q_net.head
-    n_joint = model.policy.n_joint
+    _lower_column_0(model, shift)
+    head, n_joint = model.q_net.head, model.policy.n_joint
     with th.no_grad():
-        # Q(s, u, v) = Q(s, u, 0) for every v, then column 0 lowered by `shift`
-        rows = th.arange(2) * 2
-        head.weight[:n_joint] = head.weight[rows].repeat_interleave(2, dim=0)
-        head.bias[:n_joint] = head.bias[rows].repeat_interleave(2)
-        head.bias[0:n_joint:2] -= shift
         head.weight[n_joint:] = 0.0
         head.bias[n_joint:] = th.tensor([20.0, 0.0])  # p(column 0) = 1 - 2e-9
-
-    def make_env(n: int) -> Any:
-        return gym.vector.SyncVectorEnv([BiasedPennies for _ in range(n)],
-                                        autoreset_mode=gym.vector.AutoresetMode.DISABLED)
-
-    env = make_env(40)
-    flown = np.concatenate([r.opponent_actions for r in play_rounds(model, env, 40, 0)])
-    env.close()
-    probe = probe_head(model, make_env, rounds=40)
+    probe, flown = _probe_pennies(model)
     column_0 = float(np.mean(flown == 0))
     assert 0.0 < column_0 < 1.0
     assert probe.decisions == len(flown)
@@ -235,25 +248,12 @@ def test_the_head_probe_reads_a_uniform_reply_and_an_auxiliary_model() -> None:
     """A uniform-reply head whose game is blind to the opponent but for column 0 pushed down
     by a constant values a state at the rows' best mean, ``shift / 2`` below column 1 and
     above column 0; an auxiliary model without the head is probed as a plain learner."""
-    from benchmark.matches.head_probe import play_rounds, probe_head
+    from benchmark.matches.head_probe import probe_head
 
     shift = 4.0
     model = _uniform_model(seed=0)
-    head = model.q_net.head
-    with th.no_grad():
-        rows = th.arange(2) * 2
-        head.weight[:] = head.weight[rows].repeat_interleave(2, dim=0)
-        head.bias[:] = head.bias[rows].repeat_interleave(2)
-        head.bias[0::2] -= shift
-
-    def make_env(n: int) -> Any:
-        return gym.vector.SyncVectorEnv([BiasedPennies for _ in range(n)],
-                                        autoreset_mode=gym.vector.AutoresetMode.DISABLED)
-
-    env = make_env(40)
-    flown = np.concatenate([r.opponent_actions for r in play_rounds(model, env, 40, 0)])
-    env.close()
-    probe = probe_head(model, make_env, rounds=40)
+    _lower_column_0(model, shift)
+    probe, flown = _probe_pennies(model)
     column_0 = float(np.mean(flown == 0))
     assert 0.0 < column_0 < 1.0
     assert probe.top_probability == 1.0 and math.isnan(probe.reply_probability)
@@ -261,6 +261,6 @@ def test_the_head_probe_reads_a_uniform_reply_and_an_auxiliary_model() -> None:
     assert probe.actual_margin == pytest.approx(shift / 2 * (1.0 - 2.0 * column_0), rel=1e-4)
     auxiliary = LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True,
                         lstm_hidden_size=8, fc_before=(8,), fc_after=(8,), seed=0, device="cpu")
-    plain = probe_head(auxiliary, make_env, rounds=10)
+    plain = probe_head(auxiliary, _pennies_rounds, rounds=10)
     assert math.isnan(plain.top_probability) and math.isnan(plain.reply_probability)
     assert plain.decisions == 20
