@@ -1382,3 +1382,33 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       opponent_model: true
+
+  # ---- round 36, fixed after rounds 34-35's results and before it ran. Rounds 34-35 point
+  # (by no rule) to the worst reply bootstrapped into the target as what loses the chase of
+  # `straight` in the additive game. This row asks it of the paper's own head: the default
+  # reading's LSTM-DQN-HER (49 linear outputs, relabelled goals) bootstrapping from and
+  # acting on a uniformly random reply (`uniform_reply: true`, max_u mean_v Q(s',u,v))
+  # instead of the maximin. 3 seeds (0-2; what was left of the session), compared on win %
+  # against `straight` (Welch) with the default (`combined_postures_easy_first_n8_seq20_energy`,
+  # the maximin) and `_no_minimax`, and reported on win % all and against the expert.
+  # Diagnostic only, no rule adopts it. Reading, fixed now: if it beats the default against
+  # `straight` (interval above 0), the worst-case target costs the paper's head its chase
+  # too; if it stays below `_no_minimax` there (interval below 0), the full head keeps a
+  # cost the target does not explain (round 22's: each output fitted only where its column
+  # is flown, so the mean over replies averages unfitted outputs); anything else is read as
+  # not separated at 3 seeds.
+  combined_postures_easy_first_n8_seq20_energy_uniform:
+    description: combined_postures_easy_first_n8_seq20_energy with the paper's head acting and bootstrapping as the best response to a uniformly random reply instead of the maximin (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_no_minimax]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      uniform_reply: true
