@@ -168,11 +168,12 @@ ablations: check-lock $(STAMP)
 		ablations.combined_postures_easy_first_n8_seq20_energy_factored_rank0_opponent_model \
 		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_opponent_model
 	$(VENV)/bin/bench probe head --runs runs --opponent straight \
-		--markdown reports/ablations_head_probe_rounds_34_35_straight.md \
+		--markdown reports/ablations_head_probe_rounds_34_36_straight.md \
 		--groups ablations.combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform \
 		ablations.combined_postures_easy_first_n8_seq20_energy_no_minimax_opponent_model \
 		ablations.combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform \
-		ablations.combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary
+		ablations.combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary \
+		ablations.combined_postures_easy_first_n8_seq20_energy_uniform
 
 # Resolve the newest versions pyproject.toml allows into the lock and run the suite on it;
 # once it passes (bench check's metrics unchanged), record the new package set in the reference

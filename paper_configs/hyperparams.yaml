@@ -43,9 +43,11 @@ algorithms:
     # 32-33 (an additive game, `joint_rank: 0`, with a worst-case or an expected target)
     # still lose the chase of `straight`. Rounds 34-35 (the same game bootstrapping from a
     # uniform reply, `uniform_reply: true`) bring it back near the head-free level, 8 of 10
-    # runs winning rounds there against none at round 32, though by no rule. The worst case
-    # in the target, the maximin value the paper's method rests on, is the likeliest cost.
-    # All of these are diagnostics, adopted by no rule.
+    # runs winning rounds there against none at round 32, though by no rule. On the full
+    # 49-output head a uniform reply does not (round 36: -20 [-37, -3] points against
+    # `straight` below `_no_minimax`). The chase came back only with both an additive game
+    # and a target that is not the worst case. All of these are diagnostics, adopted by
+    # no rule.
     minimax: true
     hyperparams:
       learning_rate: 0.001
