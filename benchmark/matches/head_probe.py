@@ -206,8 +206,8 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     head = has_minimax_head(policy)
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
-    modelled = head and bool(getattr(policy, "opponent_model", False))
-    uniform = head and bool(getattr(policy, "uniform_reply", False))
+    best_response = head and bool(getattr(policy, "best_responds", False))
+    modelled = best_response and policy.opponent_model
     env = make_env(rounds)
     try:
         played = play_rounds(model, env, rounds, seed)
@@ -216,9 +216,10 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
     columns: dict[str, list[np.ndarray]] = {}
     for game_round in played:
         games = round_games(policy, game_round.observations).double()
-        if modelled or uniform:
+        if best_response:
+            n_steps, _, n_replies = games.shape
             probabilities = (opponent_model_probabilities(policy, game_round.observations)
-                             if modelled else th.full(games.shape[::2], 1.0 / games.shape[2]))
+                             if modelled else th.full((n_steps, n_replies), 1.0 / n_replies))
             values, strategies = best_response_games(games, probabilities.double())
         else:
             values, strategies = solve_matrix_games(games)
@@ -262,7 +263,7 @@ def probe_head(model: Any, make_env: Callable[[int], Any], rounds: int = PROBE_R
         if value.std() > 0 and returns.std() > 0 else math.nan,
         value_spread=float(value.std()),
         reply_probability=float(joined["p_reply"].mean()) if modelled else math.nan,
-        maximin=not (modelled or uniform),
+        maximin=not best_response,
     )
 
 
