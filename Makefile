@@ -59,7 +59,7 @@ reproduce: check-lock $(STAMP)
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
 # reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's, 24's and
-# 30-35's, see rounds 14-35), then
+# 30-35's, see rounds 14-35; 10 for round 37's four rows), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -92,10 +92,16 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy_no_minimax_opponent_model \
 	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform \
 	combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary
+TEN_SEED_VARIANTS = combined_postures_easy_first_n8_seq20_energy_factored_rank0 \
+	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 \
+	combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform \
+	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \
 		--variants $(FIVE_SEED_VARIANTS)
+	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report \
+		--seeds 5 6 7 8 9 --variants $(TEN_SEED_VARIANTS)
 	$(VENV)/bin/bench report --runs runs --out reports --only ablations
 	$(VENV)/bin/bench play --agents-report reports/agents/postures.md --agents reports/agents \
 		--perturbed

@@ -1412,3 +1412,17 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       uniform_reply: true
+
+  # ---- round 37, fixed after round 36's results and before it ran: no new row, seeds 5-9
+  # of rounds 32 and 34-35's additive game on both recurrent learners, so that round 34-35's
+  # question (α) is read at 10 seeds a row. Rows: `_factored_rank0` against
+  # `_factored_rank0_uniform` (LSTM-DQN-HER), `_minimax_factored_rank0` against
+  # `_minimax_factored_rank0_uniform` (LSTM-DQN); the worst reply against a uniformly random
+  # one in the target, all else equal. Compared on win % against `straight` (Welch, per seed
+  # over the final fifth, seeds 0-9), and reported on win % all and against the expert.
+  # Diagnostic only, no rule adopts it. Reading, fixed now: if the uniform row beats the
+  # worst-case row on both learners (both intervals above 0), the worst-case target is what
+  # costs the additive game its chase of `straight`; if on one learner only, it is read for
+  # that learner; if on neither, it is not separated at 10 seeds, and rounds 34-35's point
+  # estimates stand as leads only. The rows without the head keep 5 seeds; no comparison
+  # with them is read by this round.
