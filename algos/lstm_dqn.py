@@ -27,19 +27,22 @@ response to that model, in acting and in the target:
 ``V(o) = max_u sum_v p(v | o) Q_target(o, u, v)`` (the model and values of the target network;
 with ``double_q`` the online network's model and values pick ``u``). Without ``minimax`` the
 model is an auxiliary task only: its cross-entropy joins the TD loss on the same network, and
-acting and targets are the plain learner's. ``uniform_reply`` (with ``minimax``; not the
-paper's method) acts and bootstraps as the best response to a uniformly random reply,
-``V(o) = max_u mean_v Q_target(o, u, v)``. ``joint_head="factored"``
-(with ``minimax``; not the paper's method) builds the joint values from state, own-action,
-reply and ``joint_rank`` interaction terms (:mod:`algos.policies.factored_joint`), so every
-decision's TD error reaches every entry of the game; targets and acting are unchanged.
-Everything else (exploration schedule, target updates with ``tau`` /
-``target_update_interval``, callbacks, logging, save/load) is SB3's DQN.
+acting and targets are the plain learner's. ``opponent_model_weight`` scales that
+cross-entropy, so the model's pull on the shared features can be told apart from its use.
+``uniform_reply`` (with ``minimax``; not the paper's method) acts and bootstraps as the best
+response to a uniformly random reply, ``V(o) = max_u mean_v Q_target(o, u, v)``.
+``joint_head="factored"`` (with ``minimax``; not the paper's method) builds the joint values
+from state, own-action, reply and ``joint_rank`` interaction terms
+(:mod:`algos.policies.factored_joint`), so every decision's TD error reaches every entry of
+the game; targets and acting are unchanged. Everything else (exploration schedule, target
+updates with ``tau`` / ``target_update_interval``, callbacks, logging, save/load) is SB3's
+DQN.
 """
 
 from __future__ import annotations
 
 import io
+import math
 import pathlib
 import warnings
 from collections.abc import Sequence
@@ -83,6 +86,7 @@ class LSTMDQN(DQN):
     :param opponent_model: learn a model of the opponent's action from the stored replies;
         with ``minimax``, act and bootstrap as the best response to it instead of the maximin,
         without, only its cross-entropy is added to the loss (an auxiliary task).
+    :param opponent_model_weight: the factor of the model's cross-entropy in the loss.
     :param uniform_reply: with ``minimax``, act and bootstrap as the best response to a
         uniformly random reply instead of the maximin.
     :param joint_head: with ``minimax``, "full" (one output per joint action, the paper's) or
@@ -132,6 +136,7 @@ class LSTMDQN(DQN):
         minimax: bool = False,
         n_opponent_actions: int | None = None,
         opponent_model: bool = False,
+        opponent_model_weight: float = 1.0,
         joint_head: JointHead = "full",
         joint_rank: int = 1,
         uniform_reply: bool = False,
@@ -162,6 +167,15 @@ class LSTMDQN(DQN):
             raise ValueError("n_opponent_actions is only used with minimax=True or opponent_model")
         if uniform_reply and (not minimax or opponent_model):
             raise ValueError("uniform_reply is only used with minimax=True and no opponent_model")
+        if isinstance(opponent_model_weight, bool) or not (
+            isinstance(opponent_model_weight, int | float) and 0 < opponent_model_weight < math.inf
+        ):
+            raise ValueError(
+                f"opponent_model_weight={opponent_model_weight!r}; "
+                "allowed values: finite numbers > 0"
+            )
+        if opponent_model_weight != 1.0 and not opponent_model:
+            raise ValueError("opponent_model_weight is only used with opponent_model=True")
         check_joint_head(joint_head, joint_rank)
         if joint_head != "full" and not minimax:
             raise ValueError(f"joint_head={joint_head!r} is only used with minimax=True")
@@ -181,6 +195,7 @@ class LSTMDQN(DQN):
         self.minimax = minimax
         self.n_opponent_actions = n_opponent_actions
         self.opponent_model = bool(opponent_model)
+        self.opponent_model_weight = float(opponent_model_weight)
         self.uniform_reply = bool(uniform_reply)
         self.joint_head = joint_head
         self.joint_rank = joint_rank
@@ -493,7 +508,7 @@ class LSTMDQN(DQN):
         if self.opponent_model:  # the model's cross-entropy on the opponent's actual action
             assert samples.opponent_actions is not None
             logits = self.policy.opponent_logits(q_online)
-            per_step = per_step + F.cross_entropy(
+            per_step = per_step + self.opponent_model_weight * F.cross_entropy(
                 logits.reshape(-1, logits.shape[-1]), samples.opponent_actions.reshape(-1),
                 reduction="none").view_as(per_step)
         return (per_step * samples.mask).sum() / samples.mask.sum().clamp_min(1.0)

@@ -264,3 +264,36 @@ def test_the_head_probe_reads_a_uniform_reply_and_an_auxiliary_model() -> None:
     plain = probe_head(auxiliary, _pennies_rounds, rounds=10)
     assert math.isnan(plain.top_probability) and math.isnan(plain.reply_probability)
     assert plain.decisions == 20
+
+
+def test_the_model_weight_scales_its_cross_entropy_in_the_loss() -> None:
+    """The loss is the TD error plus ``opponent_model_weight`` times the model's
+    cross-entropy: affine in the weight, with a slope near ``ln 2`` for an untrained model
+    of two replies (its logits start near equal)."""
+    model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True, learning_starts=1000,
+                    sequence_length=2, lstm_hidden_size=8, fc_before=(8,), fc_after=(8,),
+                    seed=0, device="cpu")
+    model.learn(60)
+    samples = model.replay_buffer.sample(16)
+
+    def loss(weight: float) -> float:
+        model.opponent_model_weight = weight
+        with th.no_grad():
+            return float(model.sequence_loss(samples))
+
+    slope = (loss(1.0) - loss(0.5)) / 0.5
+    assert (loss(2.0) - loss(1.0)) == pytest.approx(slope, rel=1e-5)
+    assert slope == pytest.approx(math.log(2.0), abs=0.1)
+
+
+def test_the_model_weight_refuses_what_it_cannot_mean() -> None:
+    for weight in (0.0, -1.0, math.inf, math.nan, True, "1"):
+        with pytest.raises(ValueError, match="opponent_model_weight=.*allowed values: finite"):
+            LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model=True,
+                    opponent_model_weight=weight)
+    with pytest.raises(ValueError, match="opponent_model_weight is only used with opponent_model"):
+        LSTMDQN("MlpLstmPolicy", BiasedPennies(), opponent_model_weight=0.5)
+    model = LSTMDQN("MlpLstmPolicy", BiasedPennies(), minimax=True, opponent_model=True,
+                    opponent_model_weight=0.25, lstm_hidden_size=8, fc_before=(8,),
+                    fc_after=(8,), device="cpu")
+    assert model.opponent_model_weight == 0.25 and model.policy.best_responds
