@@ -42,12 +42,13 @@ algorithms:
     # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`). Rounds
     # 32-33 (an additive game, `joint_rank: 0`, with a worst-case or an expected target)
     # still lose the chase of `straight`. Rounds 34-35 (the same game bootstrapping from a
-    # uniform reply, `uniform_reply: true`) bring it back near the head-free level, 8 of 10
-    # runs winning rounds there against none at round 32, though by no rule. On the full
-    # 49-output head a uniform reply does not (round 36: -20 [-37, -3] points against
-    # `straight` below `_no_minimax`). The chase came back only with both an additive game
-    # and a target that is not the worst case. All of these are diagnostics, adopted by
-    # no rule.
+    # uniform reply, `uniform_reply: true`) bring it back near the head-free level; at 10
+    # seeds (round 37) by +19 [+2, +36] (LSTM-DQN-HER) and +29 [+3, +54] points (LSTM-DQN)
+    # against `straight` over the worst-case target, both above 0. On the full
+    # 49-output head a uniform reply does not (round 36, 3 seeds: -20 [-37, -3] points
+    # against `straight` below `_no_minimax`). The chase came back only with both an
+    # additive game and a target that is not the worst case. All of these are diagnostics,
+    # adopted by no rule.
     minimax: true
     hyperparams:
       learning_rate: 0.001
