@@ -1426,3 +1426,34 @@ variants:
   # that learner; if on neither, it is not separated at 10 seeds, and rounds 34-35's point
   # estimates stand as leads only. The rows without the head keep 5 seeds; no comparison
   # with them is read by this round.
+
+  # ---- round 38, fixed after round 37's results and before it ran. Round 35 found the
+  # opponent model's cross-entropy on the shared features, alone, costing the default
+  # LSTM-DQN 40 points against the expert (`_opponent_model_auxiliary`), which confounds
+  # round 22's reading of the head. Before round 22's head can be re-read with the term
+  # weighted down, this row asks whether the weight removes the cost: `_opponent_model_
+  # auxiliary` with the cross-entropy at a tenth (`opponent_model_weight: 0.1`), LSTM-DQN,
+  # 3 seeds (0-2). Compared on win % against the expert and win % all (Welch, per seed over
+  # the final fifth) with `_opponent_model_auxiliary` (weight 1) and the default
+  # (`combined_postures_easy_first_n8_seq20_energy`). Diagnostic only, no rule adopts it.
+  # Reading, fixed now: if it beats `_opponent_model_auxiliary` against the expert
+  # (interval above 0), the cost scales with the term's weight and round 22's head is to be
+  # re-read at this weight; if it stays below the default there (interval below 0), even a
+  # tenth of the term costs the game against the expert; anything else is read as not
+  # separated at 3 seeds.
+  combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary_tenth:
+    description: combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary with the opponent model's cross-entropy weighted by 0.1 (LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary, combined_postures_easy_first_n8_seq20_energy]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      opponent_model: true
+      opponent_model_weight: 0.1
