@@ -1457,3 +1457,37 @@ variants:
       aircraft.energy.enabled: true
       opponent_model: true
       opponent_model_weight: 0.1
+
+  # ---- round 39, fixed after round 38's results and before it ran. (a) Seeds 3-4 of
+  # round 38's `_opponent_model_auxiliary_tenth` (LSTM-DQN, 5 seeds), compared as round 38
+  # was. (b) Round 22's LSTM-DQN head with the opponent model's cross-entropy at a tenth
+  # (`_minimax_opponent_model_tenth`, `opponent_model_weight: 0.1`), 5 seeds (0-4): round
+  # 22's reading re-asked with the term that confounds it weighted down. Compared on win %
+  # all and against the expert (Welch, per seed over the final fifth) with round 18's
+  # maximin row (`_minimax`) and the default LSTM-DQN without the head
+  # (`combined_postures_easy_first_n8_seq20_energy`), and reported against round 22's row at
+  # full weight (`_minimax_opponent_model`). (c) Seeds 3-4 of round 36's `_uniform`
+  # (LSTM-DQN-HER, 5 seeds), compared as round 36 was. Diagnostic only, no rule adopts any
+  # of it. Readings, fixed now: (a) as round 38's, at 5 seeds. (b) If it beats `_minimax`
+  # on both measures (intervals above 0) and falls below the default on neither (no
+  # interval below 0), the cost of round 18's head is its maximin; if both intervals
+  # against `_minimax` span 0, the cost lies in the joint-action values, now without the
+  # confound if (a) finds the tenth costing nothing against the default (no interval below
+  # 0 there); anything else is undecided. (c) As round 36's, at 5 seeds.
+  combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth:
+    description: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model with the opponent model's cross-entropy weighted by 0.1 (LSTM-DQN; not the paper's method)
+    algorithms: [lstm_dqn]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy_minimax, combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
+      minimax: true
+      opponent_model: true
+      opponent_model_weight: 0.1
