@@ -17,7 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder for figures/, tables/ and REPORT.md (default reports/)")
     parser.add_argument("--only", choices=("ablations", "paper"), default=None,
                         help="ablations: write only ablations.md, its table and the kept "
-                             "agents of its runs, leaving REPORT.md as it is; paper: rewrite "
+                             "agents of its runs, and an existing REPORT.md's section on "
+                             "the rounds' findings (the rest of it as it is); paper: rewrite "
                              "only REPORT.md's section on the paper profile's committed runs")
     parser.add_argument("--reading", default=None, metavar="NAME",
                         help="the reading of paper_configs/readings.yaml whose runs the "

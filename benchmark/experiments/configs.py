@@ -134,6 +134,31 @@ class Variant(StrictModel):
         return value
 
 
+class Finding(StrictModel):
+    """One comparison an ablation round fixed before it ran, and what it reads as: the
+    report recomputes ``variant`` minus ``against`` (Welch 95 % over seeds) from the stored
+    runs and says whether the interval lies on the ``expect`` side of 0."""
+
+    rounds: list[int] = Field(min_length=1)
+    """The rounds that fixed this comparison (a later one may add seeds to it)."""
+    algorithm: str
+    variant: str
+    against: str
+    opponent: str
+    """An evaluation opponent, or ``all`` (each seed's mean over every opponent)."""
+    metric: Literal["win", "loss", "kill", "crash"] = "win"
+    """A fraction of rounds in the ablation report's per-run scores."""
+    expect: Literal["above", "below"]
+    """The side of 0 the round's reading tests the difference on."""
+    reading: str
+    """What the round said the difference means when its interval lies on that side."""
+
+    @field_validator("algorithm")
+    @classmethod
+    def _known_algorithm(cls, value: str) -> str:
+        return _known(value, ALGORITHM_ORDER, "algorithm")
+
+
 PAPER_READING = "paper"
 """The paper-literal reading: the shipped configs, no overrides (readings.yaml)."""
 # What a reading may not set: the budget of a run is its profile's.
@@ -205,6 +230,9 @@ class Experiment(StrictModel):
     growth_of: list[str] | None = None
     """The variants whose win % by stage of training the ablation report tabulates (None:
     none): whether their budget is where the learning stops."""
+    findings: list[Finding] = Field(default_factory=list)
+    """The comparisons its rounds fixed before they ran, read in the reports beside the
+    figures (:mod:`benchmark.reporting.findings`)."""
 
     @field_validator("variants")
     @classmethod
@@ -232,6 +260,31 @@ class Experiment(StrictModel):
         unknown = sorted(set(value or []) - set(variants))
         if unknown:
             raise ValueError(f"unknown variants {unknown}; allowed: {sorted(variants)}")
+        return value
+
+    @field_validator("findings")
+    @classmethod
+    def _findings_name_runs(cls, value: list[Finding], info: ValidationInfo) -> list[Finding]:
+        variants: dict[str, Variant] = info.data.get("variants") or {}
+        evaluation = info.data.get("evaluation")
+        opponents = ["all", *(evaluation.opponents if evaluation is not None else [])]
+        algorithms = info.data.get("algorithms") or []
+        for index, finding in enumerate(value):
+            where = f"findings[{index}]"
+            for key in ("variant", "against"):
+                name = getattr(finding, key)
+                if name not in variants:
+                    raise ValueError(f"{where}.{key}: unknown variant {name!r}; allowed: "
+                                     f"the experiment's variants")
+                trains = variants[name].algorithms or algorithms
+                if finding.algorithm not in trains:
+                    raise ValueError(f"{where}.algorithm: {finding.algorithm!r} is not trained "
+                                     f"by variant {name!r}; allowed: {', '.join(trains)}")
+            if finding.variant == finding.against:
+                raise ValueError(f"{where}: variant and against are both {finding.variant!r}")
+            if finding.opponent not in opponents:
+                raise ValueError(f"{where}.opponent: unknown opponent {finding.opponent!r}; "
+                                 f"allowed: {', '.join(opponents)}")
         return value
 
     @property

@@ -121,7 +121,7 @@ def reference_of(variant: str, names: Sequence[str]) -> str | None:
     return max(parents, key=len) if parents else names[0]
 
 
-def _per_seed(scores: pd.DataFrame, opponent: str | None, metric: str) -> pd.Series:
+def per_seed(scores: pd.DataFrame, opponent: str | None, metric: str) -> pd.Series:
     """One value per seed: against ``opponent``, or averaged over every opponent (None)."""
     chosen = scores if opponent is None else scores[scores["opponent"] == opponent]
     return chosen.groupby("seed")[metric].mean()
@@ -171,15 +171,15 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
                                   "decisions": int(runs["timesteps"].max())}
         for opponent in HEADLINE_OPPONENTS:
             row[f"win % vs {opponent}"] = percent_interval(*t_interval(
-                _per_seed(runs, opponent, "win").to_list()))
+                per_seed(runs, opponent, "win").to_list()))
         for metric, label in (("win", "win % all"), ("kill", "kill % all"),
                               ("loss", "loss % all"), ("crash", "crash % all")):
-            row[label] = percent_interval(*t_interval(_per_seed(runs, None, metric).to_list()))
+            row[label] = percent_interval(*t_interval(per_seed(runs, None, metric).to_list()))
         for metric, label in (("hits_scored", "hits scored/round"),
                               ("hits_taken", "hits taken/round")):
-            row[label] = rate_interval(*t_interval(_per_seed(runs, None, metric).to_list()))
+            row[label] = rate_interval(*t_interval(per_seed(runs, None, metric).to_list()))
         row["win % sd over checkpoints"] = percent_interval(*t_interval(
-            _per_seed(runs, None, "win_sd").to_list()))
+            per_seed(runs, None, "win_sd").to_list()))
         reference = chosen_reference(variant, names, present,
                                      (compared_with or {}).get(variant))
         seeds = min(runs["seed"].nunique(),
@@ -206,7 +206,7 @@ def ablation_table(scores: pd.DataFrame, algo: str, names: Sequence[str],
                 theirs = theirs[(theirs["algo"] == algo) & (theirs["variant"] == reference)]
                 row["vs"] = f"{reference} (both at {int(row['decisions']):,})"
             difference, low, high = welch_interval(
-                _per_seed(ours, None, "win").to_list(), _per_seed(theirs, None, "win").to_list())
+                per_seed(ours, None, "win").to_list(), per_seed(theirs, None, "win").to_list())
             moves = " moves" if not math.isnan(low) and (low > 0 or high < 0) else ""
             row["Δ win % all"] = (f"{100 * difference:+.0f} [{100 * low:+.0f}, "
                                   f"{100 * high:+.0f}]{moves}")

@@ -25,6 +25,8 @@ from benchmark.experiments.runs import RunPaths
 from benchmark.reporting import stats
 from benchmark.reporting.ablations import build_ablation_report
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
+from benchmark.reporting.findings import SECTION_KEY as FINDINGS_KEY
+from benchmark.reporting.findings import findings_section
 from benchmark.reporting.kept_agents import keep_agents
 from benchmark.reporting.paper_profile import SECTION_KEY, paper_profile_body
 from benchmark.reporting.readings import reading_line, readings_section, report_reading
@@ -365,6 +367,7 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
                               f"no evaluated fig11 runs of {display_name(algo)}.")
     path = plot_fig11_overlay(results, figures / "fig11_overlay.png")
     lines += _figure_line(path, out, "Fig. 11 overlay", "no evaluated fig11 runs.")
+    lines += [marked_section(FINDINGS_KEY, findings_section(everything)), ""]
     lines += _fig12(roots, out, results, reading)
 
     lines += ["## Tables", "", "### Final win rates (fraction of rounds won)", "",
@@ -411,11 +414,14 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
 
 def build_ablations(runs_root: Path | str | Sequence[Path | str],
                     out: Path | str) -> Path | None:
-    """``ablations.md`` and the kept agents of the ablations' runs alone (REPORT.md is left
-    as it is); None when no variant run is stored."""
+    """``ablations.md``, the kept agents of the ablations' runs and, when REPORT.md exists,
+    its section on the rounds' findings alone (the rest of it is left as it is); None when
+    no variant run is stored."""
     results = load_results(runs_root)
     path = build_ablation_report(results, out)
-    if path is not None:
+    if path is not None and (Path(out) / "REPORT.md").is_file():
+        update_section(Path(out) / "REPORT.md", FINDINGS_KEY, findings_section(results),
+                       title=TITLE)
         experiment = load_experiment("ablations")
         kept = experiment.keep_agents or list(experiment.variants)
         mine = results.evaluations["experiment"].isin([f"ablations.{v}" for v in kept])

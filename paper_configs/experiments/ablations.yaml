@@ -33,6 +33,181 @@ growth_of: [combined_postures_easy_first_n8_energy, combined_postures_easy_first
             combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k,
             combined_postures_easy_first_n8_energy_1200k, combined_postures_easy_first_n8_seq20_energy_1200k]
 
+# The comparisons the rounds below fixed before they ran, each with the side of 0 it reads
+# and, in the round's own words, what that side means (`bench report` reads them against
+# the stored runs, in REPORT.md beside Fig. 11). A round whose reading joins two rows
+# ("both ...") has one entry per row; the reading holds when all of them do. Later rounds
+# that only add seeds to a comparison are listed with it.
+findings:
+  - rounds: [16]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: expert
+    expect: above
+    reading: with (g) - (d) spanning 0, relabelling's cost is hindsight bias (a goal achieved later in the sequence's own episode)
+  - rounds: [16]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_no_minimax_buffer_goals
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax_no_relabel
+    opponent: expert
+    expect: below
+    reading: with (g) - (c) spanning 0, relabelling's cost is the real goal's small share of the replayed data
+  - rounds: [18]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: expert
+    expect: below
+    reading: with Double DQN's row, the minimax head's cost is the head's on these learners, not tied to HER
+  - rounds: [18]
+    algorithm: ddqn
+    variant: combined_postures_easy_first_n8_energy_minimax
+    against: combined_postures_easy_first_n8_energy
+    opponent: expert
+    expect: below
+    reading: with LSTM-DQN's row, the minimax head's cost is the head's on these learners, not tied to HER
+  - rounds: [22]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: above
+    reading: with LSTM-DQN's row, and neither below its row without the head, the head's cost is the maximin, not the joint-action values
+  - rounds: [22]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: all
+    expect: above
+    reading: with LSTM-DQN-HER's row, and neither below its row without the head, the head's cost is the maximin, not the joint-action values
+  - rounds: [30]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_factored
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: above
+    reading: with LSTM-DQN's row, and neither below its row without the head, the factored head (rank 1) joins the default reading
+  - rounds: [30]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_factored
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: all
+    expect: above
+    reading: with LSTM-DQN-HER's row, and neither below its row without the head, the factored head (rank 1) joins the default reading
+  - rounds: [32]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_factored_rank0
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: all
+    expect: below
+    reading: with LSTM-DQN's row, the worst-case target carries the head's cost (the interaction terms are gone, the reply terms and their min remain)
+  - rounds: [32]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: below
+    reading: with LSTM-DQN-HER's row, the worst-case target carries the head's cost (the interaction terms are gone, the reply terms and their min remain)
+  - rounds: [34, 37]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform
+    against: combined_postures_easy_first_n8_seq20_energy_factored_rank0
+    opponent: straight
+    expect: above
+    reading: with LSTM-DQN's row (round 37), the worst-case target is what costs the additive game its chase of `straight`
+  - rounds: [35, 37]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform
+    against: combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0
+    opponent: straight
+    expect: above
+    reading: with LSTM-DQN-HER's row (round 37), the worst-case target is what costs the additive game its chase of `straight`
+  - rounds: [34]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: straight
+    expect: below
+    reading: fitting the reply terms B loses the chase of `straight` whatever the target
+  - rounds: [35]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: straight
+    expect: below
+    reading: fitting the reply terms B loses the chase of `straight` whatever the target
+  - rounds: [34]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_no_minimax_opponent_model
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: straight
+    expect: below
+    reading: the opponent model's cross-entropy costs the chase of `straight` by itself
+  - rounds: [35]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: straight
+    expect: below
+    reading: the opponent model's cross-entropy costs the chase of `straight` by itself
+  - rounds: [36, 39]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_uniform
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: straight
+    expect: above
+    reading: the worst-case target costs the paper's own head its chase of `straight` too
+  - rounds: [36, 39]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_uniform
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: straight
+    expect: below
+    reading: the paper's full head keeps a cost the target does not explain (each output fitted only where its column is flown)
+  - rounds: [38, 39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary
+    opponent: expert
+    expect: above
+    reading: the opponent model's cost scales with the term's weight, and round 22's head is to be re-read at a tenth
+  - rounds: [38, 39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: expert
+    expect: below
+    reading: even a tenth of the opponent model's cross-entropy costs the game against the expert
+  - rounds: [39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: all
+    expect: above
+    reading: with the expert's row, and no row below the default, the cost of round 18's head is its maximin
+  - rounds: [39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: expert
+    expect: above
+    reading: with the row on all, and no row below the default, the cost of round 18's head is its maximin
+  - rounds: [39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: below
+    reading: the head with the opponent model at a tenth still costs LSTM-DQN against the learner without the head (the maximin reading does not hold)
+  - rounds: [39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: expert
+    expect: below
+    reading: the head with the opponent model at a tenth still costs LSTM-DQN against the learner without the head (the maximin reading does not hold)
+
 variants:
   # ---- the two readings compared --------------------------------------------------------
   paper:
