@@ -59,7 +59,7 @@ reproduce: check-lock $(STAMP)
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
 # reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's, 24's and
-# 30-36's, 38's and 39's, see rounds 14-39; 10 for round 37's four rows), then
+# 30-36's and 38-40's, see rounds 14-40; 10 for round 37's four rows), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -94,7 +94,8 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 	combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary \
 	combined_postures_easy_first_n8_seq20_energy_uniform \
 	combined_postures_easy_first_n8_seq20_energy_opponent_model_auxiliary_tenth \
-	combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+	combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth \
+	combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
 TEN_SEED_VARIANTS = combined_postures_easy_first_n8_seq20_energy_factored_rank0 \
 	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 \
 	combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform \

@@ -208,6 +208,35 @@ findings:
     expect: below
     reading: the head with the opponent model at a tenth still costs LSTM-DQN against the learner without the head (the maximin reading does not hold)
 
+  - rounds: [40]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: above
+    reading: with the expert's row and round 39's, and no row below the learner without the head, the head's cost is its maximin
+  - rounds: [40]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: expert
+    expect: above
+    reading: with the row on all and round 39's, and no row below the learner without the head, the head's cost is its maximin
+  - rounds: [40]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: all
+    expect: below
+    reading: the paper's head with the opponent model at a tenth still costs LSTM-DQN-HER against the learner without the head (the maximin reading does not hold)
+  - rounds: [40]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_no_minimax
+    opponent: expert
+    expect: below
+    reading: the paper's head with the opponent model at a tenth still costs LSTM-DQN-HER against the learner without the head (the maximin reading does not hold)
+
 variants:
   # ---- the two readings compared --------------------------------------------------------
   paper:
@@ -1664,5 +1693,33 @@ variants:
       train_freq: 25
       aircraft.energy.enabled: true
       minimax: true
+      opponent_model: true
+      opponent_model_weight: 0.1
+
+  # ---- round 40, fixed with round 39 and before any of its results: round 39's (b) on the
+  # other recurrent learner, since round 22's reading joins both. Round 22's LSTM-DQN-HER
+  # row (the paper's head acting and bootstrapping as the best response to the learned
+  # opponent model) with the model's cross-entropy at a tenth (`_opponent_model_tenth`,
+  # `opponent_model_weight: 0.1`), 5 seeds (0-4). Compared on win % all and against the
+  # expert (Welch, per seed over the final fifth) with the default reading's LSTM-DQN-HER
+  # (the maximin, `combined_postures_easy_first_n8_seq20_energy`) and its row without the
+  # head (`_no_minimax`), and reported against round 22's row at full weight
+  # (`_opponent_model`). Diagnostic only, no rule adopts it. Reading, fixed now: round 39's
+  # (b) with this learner's rows; the head's cost is read for the game (round 22's
+  # question) only where rounds 39 and 40 read the same.
+  combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth:
+    description: combined_postures_easy_first_n8_seq20_energy_opponent_model with the opponent model's cross-entropy weighted by 0.1 (LSTM-DQN-HER; not the paper's method)
+    algorithms: [lstm_dqn_her]
+    compared_with: [combined_postures_easy_first_n8_seq20_energy, combined_postures_easy_first_n8_seq20_energy_no_minimax, combined_postures_easy_first_n8_seq20_energy_opponent_model]
+    set:
+      <<: *combined
+      opponent_curriculum: [[0, straight], [10000, random], [25000, mixture]]
+      posture_curriculum: *postures
+      timesteps: 300000
+      exploration_fraction: 0.05
+      n_envs: 8
+      sequence_length: 20
+      train_freq: 25
+      aircraft.energy.enabled: true
       opponent_model: true
       opponent_model_weight: 0.1
