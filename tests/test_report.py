@@ -302,6 +302,10 @@ def test_report_header_links_and_missing_parts(built: tuple[Path, list], runs: P
     assert "fig11/dueling_dqn/fig9c/seed_0" in text
     assert "| LSTM-DQN-HER | DQN | 1.000 | 1.000 | 1.000 |" in text
     assert "| fig9a | fig10/lstm_dqn_her/fig9a/seed_0 | step_0002000 | win | 42.5 | 30 |" in text
+    # the ablation rounds' findings sit beside Fig. 11, refreshable on their own
+    findings = text.index("<!-- begin ablation findings -->")
+    assert text.index("fig11_overlay.png") < findings < text.index("### Fig. 12")
+    assert "Not read: no ablation runs are stored." in text
 
 
 def test_report_of_nothing_says_missing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
