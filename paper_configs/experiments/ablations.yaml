@@ -1635,9 +1635,9 @@ variants:
   # opponent model's cross-entropy on the shared features, alone, costing the default
   # LSTM-DQN 40 points against the expert (`_opponent_model_auxiliary`), which confounds
   # round 22's reading of the head. Before round 22's head can be re-read with the term
-  # weighted down, this row asks whether the weight removes the cost: `_opponent_model_
-  # auxiliary` with the cross-entropy at a tenth (`opponent_model_weight: 0.1`), LSTM-DQN,
-  # 3 seeds (0-2). Compared on win % against the expert and win % all (Welch, per seed over
+  # weighted down, this row asks whether the weight removes the cost:
+  # `_opponent_model_auxiliary` with the cross-entropy at a tenth (`opponent_model_weight:
+  # 0.1`), LSTM-DQN, 3 seeds (0-2). Compared on win % against the expert and win % all (Welch, per seed over
   # the final fifth) with `_opponent_model_auxiliary` (weight 1) and the default
   # (`combined_postures_easy_first_n8_seq20_energy`). Diagnostic only, no rule adopts it.
   # Reading, fixed now: if it beats `_opponent_model_auxiliary` against the expert
