@@ -18,6 +18,7 @@ from benchmark.reporting.findings import (
     NOT_SEPARATED,
     OPPOSITE,
     SECTION_KEY,
+    SEPARATED,
     findings_body,
     findings_table,
     outcome,
@@ -49,16 +50,22 @@ def test_outcome_reads_the_interval_on_the_rounds_side() -> None:
     assert outcome(-0.3, -0.05, "above") == OPPOSITE
     assert outcome(-0.1, 0.3, "above") == NOT_SEPARATED
     assert outcome(float("nan"), float("nan"), "above") == NOT_READ
+    # a reading that rests on a difference not being separated
+    assert outcome(-0.1, 0.3, "spans") == HOLDS
+    assert outcome(0.05, 0.3, "spans") == SEPARATED
+    assert outcome(-0.3, -0.05, "spans") == SEPARATED
 
 
 def test_the_table_recomputes_the_welch_difference_per_seed() -> None:
     ours, theirs = [0.5, 0.6, 0.7], [0.1, 0.2, 0.3]
     table = findings_table(_scores(ours, theirs), [_finding(), _finding(expect="below"),
-                                                   _finding(opponent="straight")])
+                                                   _finding(opponent="straight"),
+                                                   _finding(opponent="straight", expect="spans")])
     difference, low, high = welch_interval(ours, theirs)
     assert table.loc[0, "Δ (Welch 95 %)"] == (
         f"{100 * difference:+.0f} [{100 * low:+.0f}, {100 * high:+.0f}]")
-    assert list(table["outcome"]) == [HOLDS, OPPOSITE, NOT_SEPARATED]
+    assert list(table["outcome"]) == [HOLDS, OPPOSITE, NOT_SEPARATED, HOLDS]
+    assert list(table["expected"]) == ["above 0", "below 0", "above 0", "spans 0"]
     assert "(60 %, 3 seeds)" in table.loc[0, "variant"]
     # "all" is each seed's mean over the opponents: half the expert's difference here
     everything = findings_table(_scores(ours, theirs), [_finding(opponent="all")])

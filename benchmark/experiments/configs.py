@@ -137,7 +137,7 @@ class Variant(StrictModel):
 class Finding(StrictModel):
     """One comparison an ablation round fixed before it ran, and what it reads as: the
     report recomputes ``variant`` minus ``against`` (Welch 95 % over seeds) from the stored
-    runs and says whether the interval lies on the ``expect`` side of 0."""
+    runs and says whether the interval lies where ``expect`` says."""
 
     rounds: list[int] = Field(min_length=1)
     """The rounds that fixed this comparison (a later one may add seeds to it)."""
@@ -148,8 +148,9 @@ class Finding(StrictModel):
     """An evaluation opponent, or ``all`` (each seed's mean over every opponent)."""
     metric: Literal["win", "loss", "kill", "crash"] = "win"
     """A fraction of rounds in the ablation report's per-run scores."""
-    expect: Literal["above", "below"]
-    """The side of 0 the round's reading tests the difference on."""
+    expect: Literal["above", "below", "spans"]
+    """Where the round's reading needs the interval: above or below 0, or spanning it (a
+    reading that rests on a difference not being separated)."""
     reading: str
     """What the round said the difference means when its interval lies on that side."""
 

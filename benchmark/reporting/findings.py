@@ -1,13 +1,14 @@
 """The ablation rounds' pre-registered comparisons, read against the stored runs.
 
 Each round of ``ablations.yaml`` fixed, before it ran, which difference it would read and
-what that difference would mean on one side of 0 (the experiment's ``findings``). This
-module recomputes each difference from the per-run scores of the ablation report (a Welch
-95 % interval of the difference of seed means) and states the outcome in the round's own
-terms: "holds" when the interval lies on the expected side, "opposite" when it lies on the
-other, "not separated" when it contains 0. Nothing is chosen after the fact: the reading
-text and the side are the round's, the numbers are whatever the runs now say, so a finding
-moves (or stops holding) as seeds are added.
+what that difference would mean where its interval lies (the experiment's ``findings``).
+This module recomputes each difference from the per-run scores of the ablation report (a
+Welch 95 % interval of the difference of seed means) and states the outcome in the round's
+own terms: "holds" when the interval lies where the round expected it (above 0, below 0,
+or spanning 0), "opposite" when it lies on the other side, "not separated" when it
+contains 0 (and "separated" when a reading needed it to and it does not). Nothing is
+chosen after the fact: the reading text and the side are the round's, the numbers are
+whatever the runs now say, so a finding moves (or stops holding) as seeds are added.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ SECTION_KEY = "ablation findings"
 """The marked section of REPORT.md that holds the findings (refreshed on its own by
 ``bench report --only ablations``)."""
 HOLDS, OPPOSITE, NOT_SEPARATED, NOT_READ = "holds", "opposite", "not separated", "not read"
+SEPARATED = "separated"
+"""The outcome of a finding that needs its interval to span 0 when it does not."""
 
 
 def outcome(low: float, high: float, expect: str) -> str:
@@ -34,6 +37,8 @@ def outcome(low: float, high: float, expect: str) -> str:
     if math.isnan(low) or math.isnan(high):
         return NOT_READ
     above, below = low > 0, high < 0
+    if expect == "spans":
+        return SEPARATED if above or below else HOLDS
     if (above and expect == "above") or (below and expect == "below"):
         return HOLDS
     if above or below:
@@ -72,7 +77,7 @@ def findings_table(scores: pd.DataFrame, findings: Sequence[Finding]) -> pd.Data
             "variant": f"`{finding.variant}` ({_percent(ours)} %, {len(ours)} seeds)",
             "against": f"`{finding.against}` ({_percent(theirs)} %, {len(theirs)} seeds)",
             "Δ (Welch 95 %)": delta,
-            "expected": f"{finding.expect} 0",
+            "expected": "spans 0" if finding.expect == "spans" else f"{finding.expect} 0",
             "outcome": result,
             "reading when it holds": finding.reading,
         })
@@ -90,9 +95,10 @@ def findings_body(scores: pd.DataFrame, findings: Sequence[Finding]) -> list[str
              "mean minus the other's, each seed scored over its last "
              f"{FINAL_WINDOW:.0%} of checkpoints as in ablations.md, with a Welch 95 % "
              "interval recomputed from the stored runs at every report. Outcome: \"holds\" "
-             "when the interval lies on the expected side of 0, \"opposite\" when on the "
-             "other, \"not separated\" when it contains 0, \"not read\" while a side has "
-             "fewer than 2 seeds. These runs train under the ablation profile, not the "
+             "when the interval lies where the round expected it, \"opposite\" when on the "
+             "other side of 0, \"not separated\" when it contains 0 (\"separated\" when a "
+             "round needed it to and it does not), \"not read\" while a side has fewer "
+             "than 2 seeds. These runs train under the ablation profile, not the "
              "figures' profile.", ""]
     if not findings:
         return lines + ["No findings are fixed yet.", ""]

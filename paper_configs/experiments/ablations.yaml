@@ -36,7 +36,8 @@ growth_of: [combined_postures_easy_first_n8_energy, combined_postures_easy_first
 # The comparisons the rounds below fixed before they ran, each with the side of 0 it reads
 # and, in the round's own words, what that side means (`bench report` reads them against
 # the stored runs, in REPORT.md beside Fig. 11). A round whose reading joins two rows
-# ("both ...") has one entry per row; the reading holds when all of them do. Later rounds
+# ("both ...") has one entry per row; the reading holds when all of them do. A reading that
+# rests on a difference not being separated expects its interval to span 0. Later rounds
 # that only add seeds to a comparison are listed with it.
 findings:
   - rounds: [16]
@@ -67,6 +68,20 @@ findings:
     opponent: expert
     expect: below
     reading: with LSTM-DQN's row, the minimax head's cost is the head's on these learners, not tied to HER
+  - rounds: [18]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: expert
+    expect: spans
+    reading: with Double DQN's row, the minimax head's cost is tied to HER
+  - rounds: [18]
+    algorithm: ddqn
+    variant: combined_postures_easy_first_n8_energy_minimax
+    against: combined_postures_easy_first_n8_energy
+    opponent: expert
+    expect: spans
+    reading: with LSTM-DQN's row, the minimax head's cost is tied to HER
   - rounds: [22]
     algorithm: lstm_dqn_her
     variant: combined_postures_easy_first_n8_seq20_energy_opponent_model
@@ -81,6 +96,20 @@ findings:
     opponent: all
     expect: above
     reading: with LSTM-DQN-HER's row, and neither below its row without the head, the head's cost is the maximin, not the joint-action values
+  - rounds: [22]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: spans
+    reading: with LSTM-DQN's row, the head's cost is the joint-action values themselves, not the maximin
+  - rounds: [22]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: all
+    expect: spans
+    reading: with LSTM-DQN-HER's row, the head's cost is the joint-action values themselves, not the maximin
   - rounds: [30]
     algorithm: lstm_dqn_her
     variant: combined_postures_easy_first_n8_seq20_energy_factored
@@ -196,6 +225,20 @@ findings:
   - rounds: [39]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: all
+    expect: spans
+    reading: with the expert's row, the cost of round 18's head lies in the joint-action values (without round 35's confound if the tenth costs nothing against the default)
+  - rounds: [39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy_minimax
+    opponent: expert
+    expect: spans
+    reading: with the row on all, the cost of round 18's head lies in the joint-action values (without round 35's confound if the tenth costs nothing against the default)
+  - rounds: [39]
+    algorithm: lstm_dqn
+    variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy
     opponent: all
     expect: below
@@ -222,6 +265,20 @@ findings:
     opponent: expert
     expect: above
     reading: with the row on all and round 39's, and no row below the learner without the head, the head's cost is its maximin
+  - rounds: [40]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: all
+    expect: spans
+    reading: with the expert's row and round 39's, the head's cost lies in the joint-action values
+  - rounds: [40]
+    algorithm: lstm_dqn_her
+    variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
+    against: combined_postures_easy_first_n8_seq20_energy
+    opponent: expert
+    expect: spans
+    reading: with the row on all and round 39's, the head's cost lies in the joint-action values
   - rounds: [40]
     algorithm: lstm_dqn_her
     variant: combined_postures_easy_first_n8_seq20_energy_opponent_model_tenth
