@@ -59,7 +59,7 @@ reproduce: check-lock $(STAMP)
 
 # Every variant of paper_configs/experiments/ablations.yaml, 3 seeds (5 for the default
 # reading's rows, round 14's, round 12's `_stored`, rounds 16-20's, 22's, 24's and
-# 30-36's and 38-40's, see rounds 14-40; 10 for round 37's four rows), then
+# 30-36's and 38-40's, see rounds 14-40; 10 for round 37's four rows and round 41's), then
 # the report (reports/ablations.md beside REPORT.md), the posture reports, the goal probe
 # of the LSTM-DQN-HER rows and the head probe. Resumable: finished runs are kept.
 FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
@@ -99,7 +99,8 @@ FIVE_SEED_VARIANTS = combined_postures_easy_first_n8_energy \
 TEN_SEED_VARIANTS = combined_postures_easy_first_n8_seq20_energy_factored_rank0 \
 	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0 \
 	combined_postures_easy_first_n8_seq20_energy_factored_rank0_uniform \
-	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform
+	combined_postures_easy_first_n8_seq20_energy_minimax_factored_rank0_uniform \
+	combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
 ablations: check-lock $(STAMP)
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report
 	$(VENV)/bin/bench reproduce ablations --profile ablation --jobs 2 --no-report --seeds 3 4 \

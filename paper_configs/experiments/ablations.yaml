@@ -208,42 +208,42 @@ findings:
     opponent: expert
     expect: below
     reading: even a tenth of the opponent model's cross-entropy costs the game against the expert
-  - rounds: [39]
+  - rounds: [39, 41]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy_minimax
     opponent: all
     expect: above
     reading: with the expert's row, and no row below the default, the cost of round 18's head is its maximin
-  - rounds: [39]
+  - rounds: [39, 41]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy_minimax
     opponent: expert
     expect: above
     reading: with the row on all, and no row below the default, the cost of round 18's head is its maximin
-  - rounds: [39]
+  - rounds: [39, 41]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy_minimax
     opponent: all
     expect: spans
     reading: with the expert's row, the cost of round 18's head lies in the joint-action values (without round 35's confound if the tenth costs nothing against the default)
-  - rounds: [39]
+  - rounds: [39, 41]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy_minimax
     opponent: expert
     expect: spans
     reading: with the row on all, the cost of round 18's head lies in the joint-action values (without round 35's confound if the tenth costs nothing against the default)
-  - rounds: [39]
+  - rounds: [39, 41]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy
     opponent: all
     expect: below
     reading: the head with the opponent model at a tenth still costs LSTM-DQN against the learner without the head (the maximin reading does not hold)
-  - rounds: [39]
+  - rounds: [39, 41]
     algorithm: lstm_dqn
     variant: combined_postures_easy_first_n8_seq20_energy_minimax_opponent_model_tenth
     against: combined_postures_easy_first_n8_seq20_energy
@@ -1780,3 +1780,12 @@ variants:
       aircraft.energy.enabled: true
       opponent_model: true
       opponent_model_weight: 0.1
+
+  # ---- round 41, fixed after rounds 39-40's results and before it ran: no new row, seeds
+  # 5-9 of round 39's `_minimax_opponent_model_tenth` (LSTM-DQN, 10 seeds). Round 39 left it
+  # separated neither from round 18's maximin row nor from the default LSTM-DQN without the
+  # head (5 seeds each). Compared on win % all and against the expert (Welch, per seed over
+  # the final fifth, seeds 0-9 against the others' 0-4) with the same rows; its findings are
+  # round 39's. Diagnostic only, no rule adopts it. Reading, fixed now: round 39's (b), at 10
+  # seeds; in addition, if it falls below the default on either measure (interval below 0),
+  # the joint-action values carry a cost of their own at this budget.
