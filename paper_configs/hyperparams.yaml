@@ -37,7 +37,9 @@ algorithms:
     # puts the head on any of them. Measured, not adopted or dropped (it is the method, not
     # a reading): under the default reading the head costs every learner it was put on
     # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9), and round 22 puts
-    # that cost on the joint-action values, not on the maximin; round 30's factored values
+    # that cost on the joint-action values, not on the maximin (read again with the opponent
+    # model's cross-entropy at a tenth, rounds 39-40, the same on both recurrent learners);
+    # round 30's factored values
     # (`joint_head: factored`, every output learning from every decision) do not remove it,
     # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`). Rounds
     # 32-33 (an additive game, `joint_rank: 0`, with a worst-case or an expected target)
@@ -45,10 +47,10 @@ algorithms:
     # uniform reply, `uniform_reply: true`) bring it back near the head-free level; at 10
     # seeds (round 37) by +19 [+2, +36] (LSTM-DQN-HER) and +29 [+3, +54] points (LSTM-DQN)
     # against `straight` over the worst-case target, both above 0. On the full
-    # 49-output head a uniform reply does not (round 36, 3 seeds: -20 [-37, -3] points
-    # against `straight` below `_no_minimax`). The chase came back only with both an
-    # additive game and a target that is not the worst case. All of these are diagnostics,
-    # adopted by no rule.
+    # 49-output head a uniform reply is separated from neither the maximin nor the learner
+    # without the head (round 39, 5 seeds: +8 [-12, +28] and -14 [-36, +8] points against
+    # `straight`). The chase came back only with both an additive game and a target that is
+    # not the worst case. All of these are diagnostics, adopted by no rule.
     minimax: true
     hyperparams:
       learning_rate: 0.001
