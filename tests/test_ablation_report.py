@@ -11,6 +11,7 @@ import pytest
 
 from benchmark.cli import main
 from benchmark.experiments.runs import RunPaths
+from benchmark.reporting import report as report_module
 from benchmark.reporting.ablations import reference_of, t_interval, welch_interval
 
 
@@ -44,14 +45,19 @@ def test_intervals() -> None:
 
 
 def test_bench_report_writes_the_ablations_alone(tmp_path: Path,
-                                                 capsys: pytest.CaptureFixture[str]) -> None:
+                                                 capsys: pytest.CaptureFixture[str],
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     runs, out = tmp_path / "runs", tmp_path / "reports"
     for seed, (paper, combined) in enumerate(((0, 40), (2, 50), (1, 60))):
         _run(runs, "paper", seed, [0, paper])
         _run(runs, "combined", seed, [10, combined])
+    kept: list[Path] = []
+    monkeypatch.setattr(report_module, "keep_agents",
+                        lambda results, where: kept.append(Path(where)))
     assert main(["report", "--runs", str(runs), "--out", str(out), "--only", "ablations"]) == 0
     text = (out / "ablations.md").read_text()
     assert not (out / "REPORT.md").exists()
+    assert kept == [out / "agents"]  # the agents are kept with or without a REPORT.md
     rows = {line.split("|")[1].strip(): line for line in text.splitlines()
             if line.startswith("| paper") or line.startswith("| combined")}
     assert set(rows) == {"paper", "combined"}

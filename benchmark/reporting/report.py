@@ -419,14 +419,16 @@ def build_ablations(runs_root: Path | str | Sequence[Path | str],
     no variant run is stored."""
     results = load_results(runs_root)
     path = build_ablation_report(results, out)
-    if path is not None and (Path(out) / "REPORT.md").is_file():
-        update_section(Path(out) / "REPORT.md", FINDINGS_KEY, findings_section(results),
-                       title=TITLE)
-        experiment = load_experiment("ablations")
-        kept = experiment.keep_agents or list(experiment.variants)
-        mine = results.evaluations["experiment"].isin([f"ablations.{v}" for v in kept])
-        keep_agents(Results(results.runs, results.episodes, results.evaluations[mine],
-                            results.manifest), Path(out) / "agents")
+    if path is None:
+        return None
+    experiment = load_experiment("ablations")
+    kept = experiment.keep_agents or list(experiment.variants)
+    mine = results.evaluations["experiment"].isin([f"ablations.{v}" for v in kept])
+    keep_agents(Results(results.runs, results.episodes, results.evaluations[mine],
+                        results.manifest), Path(out) / "agents")
+    report = Path(out) / "REPORT.md"
+    if report.is_file():
+        update_section(report, FINDINGS_KEY, findings_section(results), title=TITLE)
     return path
 
 
