@@ -88,8 +88,8 @@ def findings_body(scores: pd.DataFrame, findings: Sequence[Finding]) -> list[str
     """The lines of the findings section: what it is, then the table (or why there is
     none)."""
     lines = ["### What the ablation rounds found about these learners", "",
-             "Each row is a comparison an ablation round fixed, with the side of 0 it "
-             "reads and what that side means, before the round ran (`findings` in "
+             "Each row is a comparison an ablation round fixed, with where it needed the "
+             "interval and what that would mean, before the round ran (`findings` in "
              "`paper_configs/experiments/ablations.yaml`; the rounds themselves are in "
              "[ablations.md](ablations.md) and docs/reading.md §9). Δ is the variant's seed "
              "mean minus the other's, each seed scored over its last "

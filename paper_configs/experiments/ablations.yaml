@@ -33,9 +33,9 @@ growth_of: [combined_postures_easy_first_n8_energy, combined_postures_easy_first
             combined_postures_easy_first_n8_energy_600k, combined_postures_easy_first_n8_seq20_energy_600k,
             combined_postures_easy_first_n8_energy_1200k, combined_postures_easy_first_n8_seq20_energy_1200k]
 
-# The comparisons the rounds below fixed before they ran, each with the side of 0 it reads
-# and, in the round's own words, what that side means (`bench report` reads them against
-# the stored runs, in REPORT.md beside Fig. 11). A round whose reading joins two rows
+# The comparisons the rounds below fixed before they ran, each with where the round needed
+# its interval and, in the round's own words, what that means (`bench report` reads them
+# against the stored runs, in REPORT.md beside Fig. 11). A round whose reading joins two rows
 # ("both ...") has one entry per row; the reading holds when all of them do. A reading that
 # rests on a difference not being separated expects its interval to span 0. Later rounds
 # that only add seeds to a comparison are listed with it.
