@@ -38,7 +38,8 @@ algorithms:
     # a reading): under the default reading the head costs every learner it was put on
     # (reports/ablations.md, rounds 12, 17 and 18; docs/reading.md §9), and round 22 puts
     # that cost on the joint-action values, not on the maximin (read again with the opponent
-    # model's cross-entropy at a tenth, rounds 39-40, the same on both recurrent learners);
+    # model's cross-entropy at a tenth, rounds 39-41: so on LSTM-DQN-HER, undecided on
+    # LSTM-DQN at 10 seeds, where the modelled reply beats the maximin on win % all);
     # round 30's factored values
     # (`joint_head: factored`, every output learning from every decision) do not remove it,
     # so the head keeps the paper's 49 linear outputs (`joint_head` unset: `full`). Rounds
