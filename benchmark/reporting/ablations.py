@@ -245,11 +245,13 @@ def growth_table(results: Results, experiment: str, variant: str,
     return pd.DataFrame(rows)
 
 
-def build_ablation_report(results: Results, out: Path | str,
-                          experiment: str = "ablations") -> Path | None:
+def build_ablation_report(results: Results, out: Path | str, experiment: str = "ablations",
+                          scores: pd.DataFrame | None = None) -> Path | None:
     """Write ``<out>/ablations.md`` (and its CSV of per-run scores) when the runs of
-    ``experiment``'s variants exist; None when there are none."""
-    scores = run_scores(results, experiment)
+    ``experiment``'s variants exist; None when there are none. ``scores``: their
+    :func:`run_scores`, when the caller has them already."""
+    if scores is None:
+        scores = run_scores(results, experiment)
     if scores.empty:
         return None
     config = load_experiment(experiment)

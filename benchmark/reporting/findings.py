@@ -19,8 +19,8 @@ from collections.abc import Sequence
 import pandas as pd
 
 from benchmark.experiments.configs import Experiment, Finding, load_experiment
-from benchmark.reporting.ablations import per_seed, run_scores, welch_interval
-from benchmark.reporting.results import Results, display_name
+from benchmark.reporting.ablations import per_seed, welch_interval
+from benchmark.reporting.results import display_name
 from benchmark.reporting.stats import FINAL_WINDOW
 from benchmark.reporting.tables import to_markdown
 
@@ -107,11 +107,12 @@ def findings_body(scores: pd.DataFrame, findings: Sequence[Finding]) -> list[str
     return lines + [to_markdown(findings_table(scores, findings)), ""]
 
 
-def findings_section(results: Results, experiment: str = "ablations") -> str:
-    """The findings section's body for ``experiment``'s findings, read on ``results``."""
+def findings_section(scores: pd.DataFrame, experiment: str = "ablations") -> str:
+    """The findings section's body for ``experiment``'s findings, read on its runs'
+    per-run ``scores`` (:func:`.ablations.run_scores`)."""
     config = load_experiment(experiment)
     assert isinstance(config, Experiment)
-    return "\n".join(findings_body(run_scores(results, experiment), config.findings))
+    return "\n".join(findings_body(scores, config.findings))
 
 
 __all__ = ["SECTION_KEY", "findings_body", "findings_section", "findings_table", "outcome"]

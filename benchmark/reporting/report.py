@@ -23,7 +23,7 @@ from benchmark.experiments.configs import ConfigError, list_experiments, load_ex
 from benchmark.experiments.planning import unfinished_runs
 from benchmark.experiments.runs import RunPaths
 from benchmark.reporting import stats
-from benchmark.reporting.ablations import build_ablation_report
+from benchmark.reporting.ablations import build_ablation_report, run_scores
 from benchmark.reporting.figures import plot_fig10, plot_fig11_overlay, plot_fig11_panel
 from benchmark.reporting.findings import SECTION_KEY as FINDINGS_KEY
 from benchmark.reporting.findings import findings_section
@@ -367,7 +367,8 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
                               f"no evaluated fig11 runs of {display_name(algo)}.")
     path = plot_fig11_overlay(results, figures / "fig11_overlay.png")
     lines += _figure_line(path, out, "Fig. 11 overlay", "no evaluated fig11 runs.")
-    lines += [marked_section(FINDINGS_KEY, findings_section(everything)), ""]
+    ablation_scores = run_scores(everything, "ablations")
+    lines += [marked_section(FINDINGS_KEY, findings_section(ablation_scores)), ""]
     lines += _fig12(roots, out, results, reading)
 
     lines += ["## Tables", "", "### Final win rates (fraction of rounds won)", "",
@@ -389,7 +390,7 @@ def build_report(runs_root: Path | str | Sequence[Path | str], out: Path | str, 
         lines += ["## Kept agents", "", f"The best checkpoint of each experiment and "
                   f"algorithm ({len(kept)}), loadable and playable: "
                   "[agents/README.md](agents/README.md).", ""]
-    ablations = build_ablation_report(everything, out)
+    ablations = build_ablation_report(everything, out, scores=ablation_scores)
     if ablations is not None:
         lines += ["## Ablations", "", f"Every variant of `ablations.yaml`, side by side: "
                   f"[{ablations.name}]({ablations.name}).", ""]
@@ -418,7 +419,8 @@ def build_ablations(runs_root: Path | str | Sequence[Path | str],
     its section on the rounds' findings alone (the rest of it is left as it is); None when
     no variant run is stored."""
     results = load_results(runs_root)
-    path = build_ablation_report(results, out)
+    scores = run_scores(results, "ablations")
+    path = build_ablation_report(results, out, scores=scores)
     if path is None:
         return None
     experiment = load_experiment("ablations")
@@ -428,7 +430,7 @@ def build_ablations(runs_root: Path | str | Sequence[Path | str],
                         results.manifest), Path(out) / "agents")
     report = Path(out) / "REPORT.md"
     if report.is_file():
-        update_section(report, FINDINGS_KEY, findings_section(results), title=TITLE)
+        update_section(report, FINDINGS_KEY, findings_section(scores), title=TITLE)
     return path
 
 
